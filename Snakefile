@@ -1,0 +1,24 @@
+# Whole-body quadrupedal pushing, reproduced: the workflow's root.
+# Stages live in workflow/rules/, one file each; the code they run is the quadpush
+# package (src/quadpush), imported by the thin scripts in workflow/scripts/.
+from pathlib import Path
+
+from quadpush.config import validate_config
+
+
+configfile: "config.yaml"
+
+
+validate_config(
+    config, Path(workflow.basedir) / "workflow" / "schemas" / "config.schema.yaml"
+)
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/objects.smk"
+
+
+rule all:
+    default_target: True
+    input:
+        rules.objects.input,

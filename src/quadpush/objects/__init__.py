@@ -1,0 +1,1 @@
+"""Object families, variant tables, procedural shapes, CoACD prototypes and MJCF bodies."""

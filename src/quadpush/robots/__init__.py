@@ -1,0 +1,1 @@
+"""Robot registry, Menagerie loading with walker servos, and primitive collider fitting."""

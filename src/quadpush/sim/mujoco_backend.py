@@ -1,0 +1,113 @@
+"""MuJoCo C on the CPU: one MjModel per world, worlds stepped over threads by mujoco.rollout.
+
+Per-world models let every world hold its own object, including decomposed meshes of
+different shapes. `mujoco.rollout` needs one size signature per call, so worlds are
+grouped by signature. Each step() starts the solver without warmstart (rollout does not
+return it); results depend only on the seed, not on the thread count.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import mujoco
+import numpy as np
+import torch
+from mujoco import rollout
+
+from quadpush.sim.layout import SceneLayout, scene_layout
+from quadpush.sim.object_params import ObjectBatch, pair_geom_fields
+
+STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
+CONTROL_SPEC = mujoco.mjtState.mjSTATE_CTRL | mujoco.mjtState.mjSTATE_XFRC_APPLIED
+
+
+def _signature(model: mujoco.MjModel) -> tuple[int, ...]:
+    return (model.nq, model.nv, model.nu, model.nbody, model.ngeom, model.nmesh, model.nmeshvert,
+            model.nmeshface, model.nsensordata)
+
+
+class MujocoBackend:
+    """Batched MuJoCo C simulation behind the PhysicsBackend interface."""
+
+    def __init__(self, models: Sequence[mujoco.MjModel], base_body: str, substeps: int, threads: int = 1):
+        if not models:
+            raise ValueError("MujocoBackend needs at least one model")
+        self.models = list(models)
+        self.layout: SceneLayout = scene_layout(self.models[0], base_body)
+        self.num_worlds = len(self.models)
+        self.substeps = substeps
+        self.timestep = float(self.models[0].opt.timestep)
+        self.device = torch.device("cpu")
+        first = self.models[0]
+        self._nstate = mujoco.mj_stateSize(first, STATE_SPEC)
+        nctrl = mujoco.mj_stateSize(first, CONTROL_SPEC)
+        n = self.num_worlds
+        self._state = np.zeros((n, self._nstate))
+        self._control = np.zeros((n, substeps, nctrl))  # held over the substeps
+        self._sensordata = np.zeros((n, first.nsensordata))
+        self._out_state = np.zeros((n, substeps, self._nstate))
+        self._out_sensor = np.zeros((n, substeps, first.nsensordata))
+        for i, model in enumerate(self.models):
+            data = mujoco.MjData(model)
+            mujoco.mj_getState(model, data, self._state[i], STATE_SPEC)
+        self._threads = max(1, threads)
+        self._datas = [mujoco.MjData(first) for _ in range(self._threads)]
+        self._pool = rollout.Rollout(nthread=self._threads if self._threads > 1 else 0)
+        self._groups = self._group_by_signature()
+        state = torch.from_numpy(self._state)
+        control = torch.from_numpy(self._control[:, 0])
+        nq, nv, nu = first.nq, first.nv, first.nu
+        self.qpos = state[:, 1 : 1 + nq]
+        self.qvel = state[:, 1 + nq : 1 + nq + nv]
+        self.ctrl = control[:, :nu]
+        self.xfrc_applied = control[:, nu:].view(n, first.nbody, 6)
+        self.sensordata = torch.from_numpy(self._sensordata)
+
+    def _group_by_signature(self) -> list[np.ndarray]:
+        keys: dict[tuple[int, ...], list[int]] = {}
+        for i, model in enumerate(self.models):
+            keys.setdefault(_signature(model), []).append(i)
+        return [np.asarray(ids) for ids in keys.values()]
+
+    def step(self) -> None:
+        self._control[:, 1:] = self._control[:, :1]
+        if len(self._groups) == 1:
+            self._pool.rollout(
+                self.models, self._datas, self._state, self._control, control_spec=CONTROL_SPEC,
+                nstep=self.substeps, state=self._out_state, sensordata=self._out_sensor, skip_checks=True,
+            )
+        else:
+            for ids in self._groups:
+                models = [self.models[i] for i in ids]
+                datas = [mujoco.MjData(models[0]) for _ in range(self._threads)]
+                state, sensor = self._pool.rollout(
+                    models, datas, self._state[ids], self._control[ids], control_spec=CONTROL_SPEC,
+                    nstep=self.substeps,
+                )
+                self._out_state[ids], self._out_sensor[ids] = state, sensor
+        self._state[:] = self._out_state[:, -1]
+        self._sensordata[:] = self._out_sensor[:, -1]
+
+    def reset_worlds(self, world_ids: torch.Tensor) -> None:
+        # rollout restarts the solver cold every step(): no history to clear.
+        self._state[world_ids.numpy(), 0] = 0.0
+
+    def set_objects(self, world_ids: torch.Tensor, objects: ObjectBatch) -> None:
+        layout = self.layout
+        if not layout.has_primitive_pair:
+            raise ValueError("set_objects needs a primitive-pair scene; mesh worlds carry their object")
+        geoms = pair_geom_fields(objects)
+        body, box, cyl = layout.object_body, layout.box_geom, layout.cylinder_geom
+        for row, world in enumerate(world_ids.tolist()):
+            model = self.models[world]
+            model.body_mass[body] = float(objects.mass[row])
+            model.body_ipos[body] = objects.com[row].numpy()
+            model.body_inertia[body] = objects.inertia[row].numpy()
+            model.geom_size[box] = geoms.box_size[row].numpy()
+            model.geom_size[cyl] = geoms.cylinder_size[row].numpy()
+            model.geom_rbound[box] = float(geoms.box_rbound[row])
+            model.geom_rbound[cyl] = float(geoms.cylinder_rbound[row])
+            model.geom_aabb[box, 3:] = geoms.box_aabb_half[row].numpy()
+            model.geom_aabb[cyl, 3:] = geoms.cylinder_aabb_half[row].numpy()
+            model.geom_friction[[box, cyl], 0] = float(objects.friction[row])

@@ -1,0 +1,52 @@
+"""Drive the real Snakefile from tests: placeholder outputs, then dry runs."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import yaml
+
+REPO = Path(__file__).resolve().parents[1]
+SNAKEFILE = REPO / "Snakefile"
+
+
+def snakemake(workdir: Path, *args: str, check: bool = True) -> subprocess.CompletedProcess:
+    """Run snakemake on the repo's Snakefile with `workdir` as working directory."""
+    cmd = [sys.executable, "-m", "snakemake", "-s", str(SNAKEFILE), "-d", str(workdir), "--cores", "1", *args]
+    result = subprocess.run(cmd, cwd=workdir, capture_output=True, text=True)
+    if check and result.returncode != 0:
+        raise AssertionError(f"{' '.join(cmd)} failed:\n{result.stdout}\n{result.stderr}")
+    return result
+
+
+def write_config(workdir: Path, config: dict) -> None:
+    (workdir / "config.yaml").write_text(yaml.safe_dump(config, sort_keys=False))
+
+
+def read_repo_config() -> dict:
+    return yaml.safe_load((REPO / "config.yaml").read_text())
+
+
+def summary(workdir: Path, *targets: str) -> dict[str, str]:
+    """Output file -> Snakemake's plan for it ("no update", "update pending", ...)."""
+    out = snakemake(workdir, "--summary", *targets).stdout
+    rows = [line.split("\t") for line in out.splitlines() if "\t" in line]
+    header, body = rows[0], rows[1:]
+    file_col, plan_col = header.index("output_file"), header.index("plan")
+    return {row[file_col]: row[plan_col] for row in body}
+
+
+def touch_all(workdir: Path, *targets: str) -> None:
+    """Create every output of `targets` as an empty placeholder and mark it up to date."""
+    for output in summary(workdir, *targets):
+        path = workdir / output
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.touch()
+    snakemake(workdir, "--touch", "--forceall", *targets)
+
+
+def pending(workdir: Path, *targets: str) -> set[str]:
+    """Outputs a run of `targets` would (re)create now."""
+    return {f for f, plan in summary(workdir, *targets).items() if plan != "no update"}

@@ -1,0 +1,67 @@
+"""The objects stage on the real Snakefile: config edits rerun only the affected jobs."""
+
+from __future__ import annotations
+
+import copy
+
+import pytest
+
+from snakemake_helpers import pending, read_repo_config, snakemake, touch_all, write_config
+
+
+@pytest.fixture()
+def workdir(tmp_path):
+    write_config(tmp_path, read_repo_config())
+    touch_all(tmp_path, "objects")
+    assert pending(tmp_path, "objects") == set()
+    return tmp_path
+
+
+def _edit(workdir, change) -> set[str]:
+    config = copy.deepcopy(read_repo_config())
+    change(config)
+    write_config(workdir, config)
+    return pending(workdir, "objects")
+
+
+def test_id_range_edit_reruns_that_familys_tables_only(workdir):
+    changed = _edit(workdir, lambda c: c["objects"]["families"]["cuboid"]["id"].update(mass=[1.0, 3.5]))
+    expected = {f"results/objects/{r}/{s}/cuboid.csv" for r in ("go1", "anymal_c", "spot")
+                for s in ("id", "ood_geometry", "ood_physics")}
+    assert changed == expected
+
+
+def test_ood_range_edit_reruns_that_suite_only(workdir):
+    changed = _edit(workdir, lambda c: c["objects"]["families"]["cylinder"]["ood_physics"].update(friction=[0.1, 1.2]))
+    assert changed == {f"results/objects/{r}/ood_physics/cylinder.csv" for r in ("go1", "anymal_c", "spot")}
+
+
+def test_robot_scale_edit_reruns_that_robot_only(workdir):
+    changed = _edit(workdir, lambda c: c["objects"]["robot_scale"]["spot"].update(mass_scale=4.0))
+    assert changed and all(path.startswith("results/objects/spot/") for path in changed)
+    assert len(changed) == 9  # 6 primitive suites + 3 unseen shapes
+
+
+def test_chair_edit_reruns_chair_prototypes_and_tables(workdir):
+    changed = _edit(workdir, lambda c: c["objects"]["unseen"]["shapes"]["chair"].update(back_height=[0.2, 0.3]))
+    prototypes = {f"results/objects/prototypes/chair/{k}.json" for k in range(3)}
+    tables = {f"results/objects/{r}/unseen/chair.csv" for r in ("go1", "anymal_c", "spot")}
+    assert changed == prototypes | tables
+
+
+def test_bad_key_stops_with_its_name(tmp_path):
+    config = read_repo_config()
+    config["objects"]["families"]["cuboid"]["id"]["mas"] = [1.0, 2.0]
+    write_config(tmp_path, config)
+    result = snakemake(tmp_path, "-n", "objects", check=False)
+    assert result.returncode != 0
+    assert "objects.families.cuboid.id" in result.stdout + result.stderr
+
+
+def test_empty_range_stops_with_its_name(tmp_path):
+    config = read_repo_config()
+    config["objects"]["families"]["cylinder"]["id"]["radius"] = [0.3, 0.3]
+    write_config(tmp_path, config)
+    result = snakemake(tmp_path, "-n", "objects", check=False)
+    assert result.returncode != 0
+    assert "objects.families.cylinder.id.radius: empty range" in result.stdout + result.stderr

@@ -1,0 +1,23 @@
+# Names and wildcards shared by every stage.
+from quadpush import rule_params
+from quadpush.objects.families import PRIMITIVE_FAMILIES, PRIMITIVE_SUITES, UNSEEN_SUITE
+
+RESULTS = "results"
+LOGS = f"{RESULTS}/logs"
+BENCH = f"{RESULTS}/benchmarks"
+ROBOTS = config["robots"]
+UNSEEN_FAMILIES = rule_params.unseen_families(config)
+
+
+wildcard_constraints:
+    robot="|".join(ROBOTS),
+    suite="|".join((*PRIMITIVE_SUITES, UNSEEN_SUITE)),
+    family="[a-z0-9_]+",
+    shape="[a-z0-9_]+",
+    k=r"\d+",
+
+
+def suite_family_pairs():
+    """(suite, family) of every variant table: primitive suites, then unseen shapes."""
+    pairs = [(s, f) for f in PRIMITIVE_FAMILIES for s in PRIMITIVE_SUITES]
+    return pairs + [(UNSEEN_SUITE, f) for f in UNSEEN_FAMILIES]

@@ -1,0 +1,160 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+title: quadpush workflow configuration
+description: >
+  Schema of config.yaml. Unknown keys are errors (additionalProperties: false), so a
+  misspelt key stops the workflow with its path instead of being silently ignored.
+  Ranges are [low, high] pairs; src/quadpush/config.py also checks low < high.
+type: object
+additionalProperties: false
+required: [robots, simulation, objects]
+$defs:
+  range:
+    type: array
+    items: {type: number}
+    minItems: 2
+    maxItems: 2
+  int_range:
+    type: array
+    items: {type: integer}
+    minItems: 2
+    maxItems: 2
+  range_map:
+    type: object
+    additionalProperties: {$ref: "#/$defs/range"}
+  family:
+    type: object
+    additionalProperties: false
+    required: [id, ood_geometry, ood_physics]
+    properties:
+      id: {$ref: "#/$defs/range_map"}
+      ood_geometry: {$ref: "#/$defs/range_map"}
+      ood_physics: {$ref: "#/$defs/range_map"}
+properties:
+  robots:
+    type: array
+    minItems: 1
+    uniqueItems: true
+    items: {enum: [go1, anymal_c, spot]}
+  simulation:
+    type: object
+    additionalProperties: false
+    required: [colliders, timestep, decimation, backend, seed]
+    properties:
+      colliders: {enum: [primitive, original]}
+      timestep: {type: number, exclusiveMinimum: 0, maximum: 0.02}
+      decimation: {type: integer, minimum: 1}
+      backend: {enum: [mujoco, warp]}
+      seed: {type: integer, minimum: 0}
+  objects:
+    type: object
+    additionalProperties: false
+    required: [variants_per_suite, robot_scale, families, unseen, coacd, episode]
+    properties:
+      variants_per_suite: {type: integer, minimum: 1}
+      robot_scale:
+        type: object
+        additionalProperties:
+          type: object
+          additionalProperties: false
+          required: [size_scale, mass_scale]
+          properties:
+            size_scale: {type: number, exclusiveMinimum: 0}
+            mass_scale: {type: number, exclusiveMinimum: 0}
+      families:
+        type: object
+        additionalProperties: false
+        required: [cuboid, cylinder]
+        properties:
+          cuboid:
+            allOf:
+              - {$ref: "#/$defs/family"}
+              - properties:
+                  id:
+                    required: [size_x, size_y, size_z, mass, friction, com_offset]
+                    propertyNames: {enum: [size_x, size_y, size_z, mass, friction, com_offset]}
+                  ood_geometry:
+                    propertyNames: {enum: [size_x, size_y, size_z]}
+                  ood_physics:
+                    propertyNames: {enum: [mass, friction]}
+          cylinder:
+            allOf:
+              - {$ref: "#/$defs/family"}
+              - properties:
+                  id:
+                    required: [radius, height, mass, friction, com_offset]
+                    propertyNames: {enum: [radius, height, mass, friction, com_offset]}
+                  ood_geometry:
+                    propertyNames: {enum: [radius, height]}
+                  ood_physics:
+                    propertyNames: {enum: [mass, friction]}
+      unseen:
+        type: object
+        additionalProperties: false
+        required: [prototypes_per_shape, mass, friction, com_offset, shapes, meshes]
+        properties:
+          prototypes_per_shape: {type: integer, minimum: 1}
+          mass: {$ref: "#/$defs/range"}
+          friction: {$ref: "#/$defs/range"}
+          com_offset: {$ref: "#/$defs/range"}
+          shapes:
+            type: object
+            additionalProperties: false
+            properties:
+              chair:
+                type: object
+                additionalProperties: false
+                required: [seat_width, seat_depth, seat_height, seat_thickness, leg_thickness, back_height, back_thickness]
+                properties:
+                  seat_width: {$ref: "#/$defs/range"}
+                  seat_depth: {$ref: "#/$defs/range"}
+                  seat_height: {$ref: "#/$defs/range"}
+                  seat_thickness: {$ref: "#/$defs/range"}
+                  leg_thickness: {$ref: "#/$defs/range"}
+                  back_height: {$ref: "#/$defs/range"}
+                  back_thickness: {$ref: "#/$defs/range"}
+              l_block:
+                type: object
+                additionalProperties: false
+                required: [length, width, arm_width, height]
+                properties:
+                  length: {$ref: "#/$defs/range"}
+                  width: {$ref: "#/$defs/range"}
+                  arm_width: {$ref: "#/$defs/range"}
+                  height: {$ref: "#/$defs/range"}
+              star_prism:
+                type: object
+                additionalProperties: false
+                required: [outer_radius, inner_ratio, points, height]
+                properties:
+                  outer_radius: {$ref: "#/$defs/range"}
+                  inner_ratio: {$ref: "#/$defs/range"}
+                  points: {$ref: "#/$defs/int_range"}
+                  height: {$ref: "#/$defs/range"}
+          meshes:
+            type: object
+            additionalProperties:
+              type: object
+              additionalProperties: false
+              required: [path]
+              properties:
+                path: {type: string, pattern: "\\.(obj|OBJ|stl|STL)$"}
+                scale: {type: number, exclusiveMinimum: 0}
+      coacd:
+        type: object
+        additionalProperties: false
+        required: [threshold, max_convex_hull, preprocess_resolution, mcts_iterations, seed]
+        properties:
+          threshold: {type: number, exclusiveMinimum: 0, maximum: 1}
+          max_convex_hull: {type: integer, minimum: 1}
+          preprocess_resolution: {type: integer, minimum: 10}
+          mcts_iterations: {type: integer, minimum: 1}
+          seed: {type: integer, minimum: 0}
+      episode:
+        type: object
+        additionalProperties: false
+        required: [robot_distance, robot_heading_noise, goal_distance, goal_yaw_offset]
+        properties:
+          robot_distance: {$ref: "#/$defs/range"}
+          robot_heading_noise: {type: number, minimum: 0}
+          goal_distance: {$ref: "#/$defs/range"}
+          goal_yaw_offset: {$ref: "#/$defs/range"}
