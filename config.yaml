@@ -100,3 +100,75 @@ objects:
     robot_heading_noise: 0.4       # robot yaw about "facing the object" [rad]
     goal_distance: [1.0, 2.0]      # object to goal [m]
     goal_yaw_offset: [-0.6, 0.6]   # goal yaw minus object yaw [rad]
+
+# Low-level walkers: velocity tracking, one per robot (IsaacLab / legged_gym velocity
+# task conventions; docs/walkers.md explains each choice).
+walker:
+  episode_s: 20.0
+  command_resample_s: 10.0
+  zero_command_prob: 0.1          # share of commands that ask to stand still
+  action_clip: 5.0
+  push:                           # velocity kicks to the base (legged_gym style)
+    interval_s: [2.0, 5.0]
+    max_velocity: 0.5             # [m/s], per horizontal axis
+  force:                          # sustained horizontal force on the base: an object's resistance
+    interval_s: [1.0, 3.0]
+    max_per_kg: 2.5               # [N per kg of robot mass], per horizontal axis
+  termination:
+    min_height_ratio: 0.5         # base below this share of standing height: fallen
+    max_tilt: 1.0                 # [rad] base z axis from vertical: fallen
+  rewards:                        # weights; every term but termination is multiplied by dt
+    track_lin_vel: 1.5
+    track_ang_vel: 0.75
+    tracking_sigma: 0.25          # exp(-err^2 / sigma), legged_gym's tracking_sigma
+    lin_vel_z: -2.0
+    ang_vel_xy: -0.05
+    orientation: -2.0
+    torques: -0.02                # on (torque / effort limit)^2 summed over joints
+    joint_acc: -2.5e-7
+    action_rate: -0.01
+    feet_air_time: 0.5
+    air_time_target: 0.3          # [s]
+    stand_still: -0.5             # joint deviation from the default pose under a zero command
+    termination: -10.0
+  robot_rewards: {}               # per-robot overrides, e.g. {spot: {torques: -0.05}}
+
+# High-level pushing policy (Table I observations, Table II rewards).
+pushing:
+  high_level_decimation: 5        # walker steps per high-level step: 10 Hz
+  episode_s: 20.0
+  train_pool_size: 2048           # ID variants per family that training resets draw from
+  reward_weights:                 # Table II
+    intrinsic: 0.15
+    extrinsic: 6.0
+    behind_box: 1.0
+    toward_goal_velocity: 2.0
+    progress: 8.0
+    pose_precision: 3.0
+    yaw_precision: 2.5
+    settle: 2.0
+    tangent_penalty: 1.0
+    success_dwell: 20.0
+    micro_precision: 12.0
+    upright_dense: 0.05
+    upright_threshold: 2.0
+  reward_constants:               # the paper leaves these unnamed; rationale per line
+    sigma_int: 0.3      # [m] intrinsic kernel width: ~ a robot body length of approach
+    d_e: 1.0            # [m] approach gate: shaping only once the robot is within reach
+    delta: 0.05         # [m] progress clip per step: ~ 0.5 m/s at 10 Hz
+    sigma_xy: 0.3       # [m] pose precision kernel: active well before C1
+    d_xy: 0.6           # [m] pose precision gate
+    sigma_psi: 0.35     # [rad] yaw precision kernel (~20 deg)
+    d_psi: 0.4          # [m] yaw matters only near the goal
+    sigma_v: 0.1        # [m/s] settle kernel
+    d_s: 0.25           # [m] settle gate
+    d_t: 0.5            # [m] tangent penalty gate
+    K: 10               # [steps] dwell inside C1 before the dwell reward (1 s at 10 Hz)
+    sigma_m: 0.05       # [m] micro precision kernel: the last centimetres
+    d_m: 0.15           # [m] micro precision gate = C1 radius
+    tau: 0.8            # upright threshold on cos(theta_up) (~37 deg)
+    dwell_pos: 0.15     # [m] c_t counts steps inside C1 ...
+    dwell_yaw_deg: 15.0 # ... position and yaw tolerances
+  termination:
+    object_tilt: 0.8    # [rad] object knocked over
+    max_goal_distance: 4.0  # [m] object pushed far away from the goal (x size_scale)

@@ -6,8 +6,16 @@ description: >
   Ranges are [low, high] pairs; src/quadpush/config.py also checks low < high.
 type: object
 additionalProperties: false
-required: [robots, simulation, objects]
+required: [robots, simulation, objects, walker, pushing]
 $defs:
+  walker_reward_overrides:
+    type: object
+    propertyNames: {enum: [track_lin_vel, track_ang_vel, tracking_sigma, lin_vel_z, ang_vel_xy, orientation, torques, joint_acc, action_rate, feet_air_time, air_time_target, stand_still, termination]}
+    additionalProperties: {type: number}
+  walker_rewards:
+    allOf:
+      - {$ref: "#/$defs/walker_reward_overrides"}
+      - required: [track_lin_vel, track_ang_vel, tracking_sigma, lin_vel_z, ang_vel_xy, orientation, torques, joint_acc, action_rate, feet_air_time, air_time_target, stand_still, termination]
   range:
     type: array
     items: {type: number}
@@ -158,3 +166,65 @@ properties:
           robot_heading_noise: {type: number, minimum: 0}
           goal_distance: {$ref: "#/$defs/range"}
           goal_yaw_offset: {$ref: "#/$defs/range"}
+  walker:
+    type: object
+    additionalProperties: false
+    required: [episode_s, command_resample_s, zero_command_prob, action_clip, push, force, termination, rewards, robot_rewards]
+    properties:
+      episode_s: {type: number, exclusiveMinimum: 0}
+      command_resample_s: {type: number, exclusiveMinimum: 0}
+      zero_command_prob: {type: number, minimum: 0, maximum: 1}
+      action_clip: {type: number, exclusiveMinimum: 0}
+      push:
+        type: object
+        additionalProperties: false
+        required: [interval_s, max_velocity]
+        properties:
+          interval_s: {$ref: "#/$defs/range"}
+          max_velocity: {type: number, minimum: 0}
+      force:
+        type: object
+        additionalProperties: false
+        required: [interval_s, max_per_kg]
+        properties:
+          interval_s: {$ref: "#/$defs/range"}
+          max_per_kg: {type: number, minimum: 0}
+      termination:
+        type: object
+        additionalProperties: false
+        required: [min_height_ratio, max_tilt]
+        properties:
+          min_height_ratio: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+          max_tilt: {type: number, exclusiveMinimum: 0}
+      rewards: {$ref: "#/$defs/walker_rewards"}
+      robot_rewards:
+        type: object
+        propertyNames: {enum: [go1, anymal_c, spot]}
+        additionalProperties: {$ref: "#/$defs/walker_reward_overrides"}
+  pushing:
+    type: object
+    additionalProperties: false
+    required: [high_level_decimation, episode_s, train_pool_size, reward_weights, reward_constants, termination]
+    properties:
+      high_level_decimation: {type: integer, minimum: 1}
+      episode_s: {type: number, exclusiveMinimum: 0}
+      train_pool_size: {type: integer, minimum: 1}
+      reward_weights:
+        type: object
+        required: &weights [intrinsic, extrinsic, behind_box, toward_goal_velocity, progress, pose_precision, yaw_precision, settle, tangent_penalty, success_dwell, micro_precision, upright_dense, upright_threshold]
+        propertyNames: {enum: *weights}
+        additionalProperties: {type: number}
+      reward_constants:
+        type: object
+        additionalProperties: false
+        required: [sigma_int, d_e, delta, sigma_xy, d_xy, sigma_psi, d_psi, sigma_v, d_s, d_t, K, sigma_m, d_m, tau, dwell_pos, dwell_yaw_deg]
+        patternProperties:
+          "^K$": {type: integer, minimum: 1}
+          "^(sigma_int|d_e|delta|sigma_xy|d_xy|sigma_psi|d_psi|sigma_v|d_s|d_t|sigma_m|d_m|tau|dwell_pos|dwell_yaw_deg)$": {type: number, exclusiveMinimum: 0}
+      termination:
+        type: object
+        additionalProperties: false
+        required: [object_tilt, max_goal_distance]
+        properties:
+          object_tilt: {type: number, exclusiveMinimum: 0}
+          max_goal_distance: {type: number, exclusiveMinimum: 0}

@@ -1,0 +1,1 @@
+"""Batched, backend-agnostic environments: locomotion (walkers) and pushing (high level)."""

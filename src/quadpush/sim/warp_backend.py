@@ -1,0 +1,142 @@
+"""MuJoCo Warp: every world in one batched model and data, on a GPU or Warp's CPU device.
+
+All worlds share one compiled model. They differ only through the model fields that
+set_objects writes, which get a per-world leading dimension when the scene has the
+primitive pair (see quadpush.sim.object_params). Warp computes in float32, so every view
+is float32. Unlike MujocoBackend, the solver warmstarts from the previous step's
+accelerations; reset_worlds forgets them.
+"""
+
+from __future__ import annotations
+
+import gc
+
+import mujoco
+import mujoco_warp as mjw
+import torch
+import warp as wp
+
+from quadpush.sim.layout import SceneLayout, scene_layout
+from quadpush.sim.object_params import ObjectBatch, pair_geom_fields
+
+OBJECT_FIELDS = ("body_mass", "body_ipos", "body_inertia", "geom_size", "geom_friction", "geom_rbound", "geom_aabb")
+# Buffers whose overflow drops contacts or constraint rows, i.e. changes the physics.
+# (Solver iteration limits also set bits in d.overflow; they only cost accuracy.)
+CAPACITY_OVERFLOW = (
+    mjw.OverflowType.NEFC | mjw.OverflowType.NJMAX_NNZ | mjw.OverflowType.BROADPHASE
+    | mjw.OverflowType.NARROWPHASE | mjw.OverflowType.CCD
+)
+# Contacts and constraint rows per world. A Go1 pushing a box peaks at 17 contacts and
+# 73 rows (tests/test_parity.py, the feet are condim-6 elliptic contacts: 6 rows each);
+# a fall onto the object adds leg and trunk contacts. Twice the peak leaves room for
+# that; nconmax is pooled over worlds, so only njmax bounds any single world.
+DEFAULT_NCONMAX = 32
+DEFAULT_NJMAX = 160
+
+
+class WarpBackend:
+    """Batched MuJoCo Warp simulation behind the PhysicsBackend interface."""
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        num_worlds: int,
+        base_body: str,
+        substeps: int,
+        device: str = "cuda:0",
+        nconmax: int | None = None,
+        njmax: int | None = None,
+    ):
+        self.layout: SceneLayout = scene_layout(model, base_body)
+        self.num_worlds = num_worlds
+        self.substeps = substeps
+        self.timestep = float(model.opt.timestep)
+        self._wp_device = wp.get_device(device)
+        batched = OBJECT_FIELDS if self.layout.has_primitive_pair else ()
+        with wp.ScopedDevice(self._wp_device):
+            self.model = mjw.put_model(model, batch_sizes={name: num_worlds for name in batched})
+            self.data = mjw.make_data(
+                model, nworld=num_worlds,
+                nconmax=DEFAULT_NCONMAX if nconmax is None else nconmax,
+                njmax=DEFAULT_NJMAX if njmax is None else njmax,
+            )
+        d = self.data
+        self.qpos = wp.to_torch(d.qpos)
+        self.qvel = wp.to_torch(d.qvel)
+        self.ctrl = wp.to_torch(d.ctrl)
+        self.xfrc_applied = wp.to_torch(d.xfrc_applied)  # spatial_vector: (N, nbody, 6)
+        self.sensordata = wp.to_torch(d.sensordata)
+        self.device = self.qpos.device
+        self._warmstart = wp.to_torch(d.qacc_warmstart)
+        self._time = wp.to_torch(d.time)
+        self._fields = {name: wp.to_torch(getattr(self.model, name)) for name in batched}
+        # Overflow flags are sticky (only mjw.reset_data clears them). Copying them to
+        # pinned host memory inside the step lets step() check them without a device sync;
+        # on CUDA it may see them one step() late.
+        self._overflow_host = wp.zeros(num_worlds, dtype=int, device="cpu", pinned=self._wp_device.is_cuda)
+        self._use_graph = self._wp_device.is_cuda and wp.is_mempool_enabled(self._wp_device)
+        self._graph: wp.Graph | None = None
+
+    def _physics(self) -> None:
+        for _ in range(self.substeps):
+            mjw.step(self.model, self.data)
+        wp.copy(self._overflow_host, self.data.overflow)
+
+    def _capture(self) -> wp.Graph:
+        # Collecting stale Warp objects mid-capture would record their frees into the graph.
+        gc.disable()
+        try:
+            with wp.ScopedCapture(device=self._wp_device) as capture:
+                self._physics()
+        finally:
+            gc.enable()
+        return capture.graph
+
+    def step(self) -> None:
+        with wp.ScopedDevice(self._wp_device):
+            if self._use_graph:
+                if self._graph is None:
+                    self._graph = self._capture()
+                wp.capture_launch(self._graph)
+            else:
+                self._physics()
+        self._raise_on_overflow()
+
+    def _raise_on_overflow(self) -> None:
+        flags = wp.to_torch(self._overflow_host) & int(CAPACITY_OVERFLOW)
+        if bool(flags.any()):
+            worlds = flags.nonzero().flatten().tolist()
+            names = [f.name for f in mjw.OverflowType if f & CAPACITY_OVERFLOW and f.bit_count() == 1
+                     and int(flags[worlds[0]]) & f]
+            raise RuntimeError(
+                f"MuJoCo Warp buffer overflow {names} in worlds {worlds[:10]}: contacts or constraint "
+                f"rows were dropped; raise nconmax (now {self.data.naconmax // self.num_worlds}) "
+                f"or njmax (now {self.data.njmax})"
+            )
+
+    def reset_worlds(self, world_ids: torch.Tensor) -> None:
+        ids = world_ids.to(self.device)
+        self._warmstart[ids] = 0.0
+        self._time[ids] = 0.0
+
+    def set_objects(self, world_ids: torch.Tensor, objects: ObjectBatch) -> None:
+        layout = self.layout
+        if not layout.has_primitive_pair:
+            raise ValueError("set_objects needs a primitive-pair scene; mesh worlds carry their object")
+        ids = world_ids.to(self.device)
+        objects = objects.to(self.device)
+        geoms = pair_geom_fields(objects)
+        body, box, cyl = layout.object_body, layout.box_geom, layout.cylinder_geom
+        f = self._fields
+        f["body_mass"][ids, body] = objects.mass
+        f["body_ipos"][ids, body] = objects.com
+        f["body_inertia"][ids, body] = objects.inertia
+        f["geom_size"][ids, box] = geoms.box_size
+        f["geom_size"][ids, cyl] = geoms.cylinder_size
+        f["geom_rbound"][ids, box] = geoms.box_rbound
+        f["geom_rbound"][ids, cyl] = geoms.cylinder_rbound
+        # MuJoCo Warp stores each AABB as (centre, half size) vec3 pairs: (N, ngeom, 2, 3).
+        f["geom_aabb"][ids, box, 1] = geoms.box_aabb_half
+        f["geom_aabb"][ids, cyl, 1] = geoms.cylinder_aabb_half
+        f["geom_friction"][ids, box, 0] = objects.friction
+        f["geom_friction"][ids, cyl, 0] = objects.friction
