@@ -16,9 +16,11 @@ validate_config(
 
 include: "workflow/rules/common.smk"
 include: "workflow/rules/objects.smk"
+include: "workflow/rules/walkers.smk"
 
 
 rule all:
     default_target: True
     input:
         rules.objects.input,
+        rules.walkers.input,

@@ -14,6 +14,7 @@ simulation:
   decimation: 4          # physics steps per policy step (50 Hz control)
   # CPU backend: MuJoCo C, one MjModel/MjData per world. "warp": MuJoCo Warp.
   backend: mujoco
+  device: cpu            # torch device of training/evaluation: cpu, or cuda:N with backend warp
   seed: 0
 
 # Objects: procedural families, suites and their variant tables.
@@ -132,6 +133,27 @@ walker:
     stand_still: -0.5             # joint deviation from the default pose under a zero command
     termination: -10.0
   robot_rewards: {}               # per-robot overrides, e.g. {spot: {torques: -0.05}}
+  train:                          # PPO with rsl-rl-lib's OnPolicyRunner
+    num_envs: 4096
+    iterations: 1000
+    num_steps_per_env: 24
+    save_interval: 50             # checkpoint every this many iterations (resume after a kill)
+    hidden_dims: [512, 256, 128]
+    init_noise_std: 1.0
+    learning_rate: 1.0e-3
+    entropy_coef: 0.005
+    num_learning_epochs: 5
+    num_mini_batches: 4
+    gamma: 0.99
+    lam: 0.95
+    desired_kl: 0.01
+  # Use the walkers shipped in assets/pretrained/<robot>/ instead of training; robots
+  # without a shipped walker, or listed in `retrain`, are trained.
+  retrain: []
+  report:                         # fixed, seeded evaluation of each walker
+    num_envs: 64
+    episode_s: 20.0
+    seed: 1
 
 # High-level pushing policy (Table I observations, Table II rewards).
 pushing:

@@ -8,6 +8,8 @@ edit elsewhere in config.yaml leaves the job alone.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from quadpush.objects.families import PRIMITIVE_FAMILIES, UNSEEN_SUITE
 from quadpush.objects.families import unseen_families as _unseen_families
 
@@ -67,3 +69,18 @@ def variant_params(config: dict, robot: str, suite: str, family: str) -> dict:
         "meshes": {k: v for k, v in unseen["meshes"].items() if k == family},
     }
     return sliced
+
+
+def walker_params(config: dict, robot: str) -> dict:
+    """config.walker for one robot: its reward overrides merged in, other robots' dropped."""
+    walker = {k: v for k, v in config["walker"].items() if k not in ("robot_rewards", "retrain", "report")}
+    walker["rewards"] = {**walker["rewards"], **config["walker"]["robot_rewards"].get(robot, {})}
+    return walker
+
+
+def walker_sources(config: dict, pretrained_root: str) -> tuple[list[str], list[str]]:
+    """(robots whose walker is trained, robots whose shipped walker is used)."""
+    shipped = [r for r in config["robots"] if (Path(pretrained_root) / r / "walker" / "policy.pt").is_file()]
+    retrain = set(config["walker"]["retrain"])
+    use_shipped = [r for r in shipped if r not in retrain]
+    return [r for r in config["robots"] if r not in use_shipped], use_shipped

@@ -7,6 +7,9 @@ LOGS = f"{RESULTS}/logs"
 BENCH = f"{RESULTS}/benchmarks"
 ROBOTS = config["robots"]
 UNSEEN_FAMILIES = rule_params.unseen_families(config)
+PRETRAINED = "assets/pretrained"
+# GPU rules hold one `gpu` resource when the backend is MuJoCo Warp (use --resources gpu=N).
+GPU_JOB = 1 if config["simulation"]["backend"] == "warp" else 0
 
 
 wildcard_constraints:

@@ -8,6 +8,24 @@ type: object
 additionalProperties: false
 required: [robots, simulation, objects, walker, pushing]
 $defs:
+  ppo_train:
+    type: object
+    additionalProperties: false
+    required: [num_envs, iterations, num_steps_per_env, save_interval, hidden_dims, init_noise_std, learning_rate, entropy_coef, num_learning_epochs, num_mini_batches, gamma, lam, desired_kl]
+    properties:
+      num_envs: {type: integer, minimum: 1}
+      iterations: {type: integer, minimum: 1}
+      num_steps_per_env: {type: integer, minimum: 1}
+      save_interval: {type: integer, minimum: 1}
+      hidden_dims: {type: array, items: {type: integer, minimum: 1}, minItems: 1}
+      init_noise_std: {type: number, exclusiveMinimum: 0}
+      learning_rate: {type: number, exclusiveMinimum: 0}
+      entropy_coef: {type: number, minimum: 0}
+      num_learning_epochs: {type: integer, minimum: 1}
+      num_mini_batches: {type: integer, minimum: 1}
+      gamma: {type: number, exclusiveMinimum: 0, maximum: 1}
+      lam: {type: number, exclusiveMinimum: 0, maximum: 1}
+      desired_kl: {type: number, exclusiveMinimum: 0}
   walker_reward_overrides:
     type: object
     propertyNames: {enum: [track_lin_vel, track_ang_vel, tracking_sigma, lin_vel_z, ang_vel_xy, orientation, torques, joint_acc, action_rate, feet_air_time, air_time_target, stand_still, termination]}
@@ -21,11 +39,13 @@ $defs:
     items: {type: number}
     minItems: 2
     maxItems: 2
+    increasing: true
   int_range:
     type: array
     items: {type: integer}
     minItems: 2
     maxItems: 2
+    increasing: true
   range_map:
     type: object
     additionalProperties: {$ref: "#/$defs/range"}
@@ -46,12 +66,13 @@ properties:
   simulation:
     type: object
     additionalProperties: false
-    required: [colliders, timestep, decimation, backend, seed]
+    required: [colliders, timestep, decimation, backend, device, seed]
     properties:
       colliders: {enum: [primitive, original]}
       timestep: {type: number, exclusiveMinimum: 0, maximum: 0.02}
       decimation: {type: integer, minimum: 1}
       backend: {enum: [mujoco, warp]}
+      device: {type: string, pattern: "^(cpu|cuda(:[0-9]+)?)$"}
       seed: {type: integer, minimum: 0}
   objects:
     type: object
@@ -169,8 +190,20 @@ properties:
   walker:
     type: object
     additionalProperties: false
-    required: [episode_s, command_resample_s, zero_command_prob, action_clip, push, force, termination, rewards, robot_rewards]
+    required: [episode_s, command_resample_s, zero_command_prob, action_clip, push, force, termination, rewards, robot_rewards, train, retrain, report]
     properties:
+      train: {$ref: "#/$defs/ppo_train"}
+      retrain:
+        type: array
+        items: {enum: [go1, anymal_c, spot]}
+      report:
+        type: object
+        additionalProperties: false
+        required: [num_envs, episode_s, seed]
+        properties:
+          num_envs: {type: integer, minimum: 1}
+          episode_s: {type: number, exclusiveMinimum: 0}
+          seed: {type: integer, minimum: 0}
       episode_s: {type: number, exclusiveMinimum: 0}
       command_resample_s: {type: number, exclusiveMinimum: 0}
       zero_command_prob: {type: number, minimum: 0, maximum: 1}

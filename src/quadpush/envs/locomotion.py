@@ -109,6 +109,11 @@ class LocomotionEnv(VecEnv):
     def get_observations(self) -> TensorDict:
         return self.obs
 
+    def refresh_observations(self) -> TensorDict:
+        """Recompute the observation after the caller changed commands."""
+        self.obs = self._observations(self.state)
+        return self.obs
+
     def step(self, actions: torch.Tensor) -> tuple[TensorDict, torch.Tensor, torch.Tensor, dict]:
         last_action = self.io.last_action
         target = self.io.apply(actions.to(self.device))

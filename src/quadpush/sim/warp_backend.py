@@ -9,7 +9,9 @@ accelerations; reset_worlds forgets them.
 
 from __future__ import annotations
 
+import functools
 import gc
+import operator
 
 import mujoco
 import mujoco_warp as mjw
@@ -19,7 +21,13 @@ import warp as wp
 from quadpush.sim.layout import SceneLayout, scene_layout
 from quadpush.sim.object_params import ObjectBatch, pair_geom_fields
 
-OBJECT_FIELDS = ("body_mass", "body_ipos", "body_inertia", "geom_size", "geom_friction", "geom_rbound", "geom_aabb")
+OBJECT_FIELDS = (
+    "body_mass", "body_ipos", "body_iquat", "body_inertia", "geom_size", "geom_friction", "geom_rbound", "geom_aabb",
+)
+# MuJoCo (w, x, y, z) order, which MuJoCo Warp keeps. ObjectBatch.inertia is about the
+# body axes, while the compiler may have rotated the inertial frame to sort the
+# principal moments of the scene's own object (fullinertia).
+BODY_ALIGNED_IQUAT = (1.0, 0.0, 0.0, 0.0)
 # Buffers whose overflow drops contacts or constraint rows, i.e. changes the physics.
 # (Solver iteration limits also set bits in d.overflow; they only cost accuracy.)
 CAPACITY_OVERFLOW = (
@@ -74,6 +82,7 @@ class WarpBackend:
         # pinned host memory inside the step lets step() check them without a device sync;
         # on CUDA it may see them one step() late.
         self._overflow_host = wp.zeros(num_worlds, dtype=int, device="cpu", pinned=self._wp_device.is_cuda)
+        self._overflow_flags = wp.to_torch(self._overflow_host)
         self._use_graph = self._wp_device.is_cuda and wp.is_mempool_enabled(self._wp_device)
         self._graph: wp.Graph | None = None
 
@@ -103,11 +112,11 @@ class WarpBackend:
         self._raise_on_overflow()
 
     def _raise_on_overflow(self) -> None:
-        flags = wp.to_torch(self._overflow_host) & int(CAPACITY_OVERFLOW)
+        flags = self._overflow_flags & int(CAPACITY_OVERFLOW)
         if bool(flags.any()):
             worlds = flags.nonzero().flatten().tolist()
-            names = [f.name for f in mjw.OverflowType if f & CAPACITY_OVERFLOW and f.bit_count() == 1
-                     and int(flags[worlds[0]]) & f]
+            seen = functools.reduce(operator.or_, flags[worlds].tolist())
+            names = [f.name for f in mjw.OverflowType if f.bit_count() == 1 and f & seen]
             raise RuntimeError(
                 f"MuJoCo Warp buffer overflow {names} in worlds {worlds[:10]}: contacts or constraint "
                 f"rows were dropped; raise nconmax (now {self.data.naconmax // self.num_worlds}) "
@@ -130,6 +139,7 @@ class WarpBackend:
         f = self._fields
         f["body_mass"][ids, body] = objects.mass
         f["body_ipos"][ids, body] = objects.com
+        f["body_iquat"][ids, body] = torch.tensor(BODY_ALIGNED_IQUAT, device=self.device)
         f["body_inertia"][ids, body] = objects.inertia
         f["geom_size"][ids, box] = geoms.box_size
         f["geom_size"][ids, cyl] = geoms.cylinder_size

@@ -1,0 +1,1 @@
+"""Evaluation of trained policies: walker tracking reports, pushing suites."""

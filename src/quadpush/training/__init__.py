@@ -1,0 +1,1 @@
+"""Policy training with rsl-rl-lib: walkers (PPO) and pushing policies (ROA)."""

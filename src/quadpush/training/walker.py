@@ -1,0 +1,39 @@
+"""Train a robot's velocity-tracking walker (stage 2)."""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+
+from quadpush.envs.locomotion import LocomotionEnv
+from quadpush.robots.registry import get_robot
+from quadpush.scene import build_scene
+from quadpush.sim.factory import make_backend
+from quadpush.training.ppo_config import runner_config
+from quadpush.training.session import finish, run_training, torch_threads
+
+log = logging.getLogger(__name__)
+OBS_GROUPS = {"actor": ["policy"], "critic": ["policy"]}
+
+
+def walker_env(robot_name: str, walker_cfg: dict, sim_cfg: dict, num_envs: int, threads: int, seed: int,
+               device: str = "cuda:0") -> LocomotionEnv:
+    robot = get_robot(robot_name)
+    model = build_scene(robot_name, colliders=sim_cfg["colliders"], timestep=sim_cfg["timestep"],
+                        visual=False).compile()
+    backend = make_backend(sim_cfg["backend"], [model], num_envs, robot.base_body, sim_cfg["decimation"],
+                           threads=threads, device=device)
+    return LocomotionEnv(backend, robot, model, walker_cfg, seed=seed)
+
+
+def train_walker(robot_name: str, walker_cfg: dict, sim_cfg: dict, out_dir: str | Path, threads: int = 1,
+                 device: str = "cpu") -> None:
+    """Train (or resume) the walker of `robot_name`; write policy.pt, checkpoint.pt, metrics.csv."""
+    torch_threads(threads)
+    train = walker_cfg["train"]
+    out_dir = Path(out_dir)
+    env = walker_env(robot_name, walker_cfg, sim_cfg, train["num_envs"], threads, sim_cfg["seed"], device)
+    log.info("%s walker: %d envs on %s, %d iterations", robot_name, env.num_envs, sim_cfg["backend"], train["iterations"])
+    log_dir = out_dir / "train"
+    runner = run_training(env, runner_config(train, OBS_GROUPS), train["iterations"], log_dir, str(env.device))
+    finish(runner, log_dir, out_dir / "policy.pt", out_dir / "checkpoint.pt", out_dir / "metrics.csv")

@@ -1,0 +1,75 @@
+# Stage 2, walkers: one velocity-tracking policy per robot (PPO, rsl-rl-lib), frozen and
+# exported to TorchScript; a tracking report per walker. Robots with a walker shipped in
+# assets/pretrained/<robot>/walker/ use it unless config.walker.retrain lists them.
+
+TRAIN_WALKERS, SHIPPED_WALKERS = rule_params.walker_sources(config, PRETRAINED)
+WALKER_FILES = ("policy.pt", "checkpoint.pt", "metrics.csv")
+
+if TRAIN_WALKERS:
+
+    rule walker:
+        """Train (or resume) one robot's walker."""
+        output:
+            policy=f"{RESULTS}/walkers/{{robot}}/policy.pt",
+            checkpoint=f"{RESULTS}/walkers/{{robot}}/checkpoint.pt",
+            metrics=f"{RESULTS}/walkers/{{robot}}/metrics.csv",
+        wildcard_constraints:
+            robot="|".join(TRAIN_WALKERS),
+        params:
+            walker=lambda wc: rule_params.walker_params(config, wc.robot),
+            simulation=config["simulation"],
+        threads: workflow.cores
+        resources:
+            gpu=GPU_JOB,
+        log:
+            f"{LOGS}/walkers/{{robot}}.log",
+        benchmark:
+            f"{BENCH}/walkers/{{robot}}.tsv"
+        script:
+            "../scripts/train_walker.py"
+
+
+if SHIPPED_WALKERS:
+
+    rule walker_shipped:
+        """Use the walker shipped with the repository (no training)."""
+        input:
+            [f"{PRETRAINED}/{{robot}}/walker/{name}" for name in WALKER_FILES],
+        output:
+            [f"{RESULTS}/walkers/{{robot}}/{name}" for name in WALKER_FILES],
+        wildcard_constraints:
+            robot="|".join(SHIPPED_WALKERS),
+        log:
+            f"{LOGS}/walkers/{{robot}}.log",
+        benchmark:
+            f"{BENCH}/walkers/{{robot}}.tsv"
+        shell:
+            "for f in {input}; do cp $f {RESULTS}/walkers/{wildcards.robot}/; done > {log} 2>&1"
+
+
+rule walker_report:
+    """Tracking errors and fall rate of a walker on fixed seeded commands with pushes."""
+    input:
+        policy=f"{RESULTS}/walkers/{{robot}}/policy.pt",
+    output:
+        json=f"{RESULTS}/walkers/{{robot}}/report.json",
+        plot=f"{RESULTS}/walkers/{{robot}}/report.png",
+    params:
+        walker=lambda wc: rule_params.walker_params(config, wc.robot),
+        simulation=config["simulation"],
+        report=config["walker"]["report"],
+    threads: workflow.cores
+    resources:
+        gpu=GPU_JOB,
+    log:
+        f"{LOGS}/walkers/{{robot}}_report.log",
+    benchmark:
+        f"{BENCH}/walkers/{{robot}}_report.tsv"
+    script:
+        "../scripts/walker_report.py"
+
+
+rule walkers:
+    """Every configured robot's walker and its report."""
+    input:
+        [f"{RESULTS}/walkers/{robot}/report.json" for robot in ROBOTS],
