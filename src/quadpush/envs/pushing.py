@@ -79,7 +79,10 @@ class PushingEnv(VecEnv):
         self.contact_distance = torch.zeros(n, device=self.device)
         self.privileged = torch.zeros(n, objects_dim(pool), device=self.device)
         self.episode_sums: dict[str, torch.Tensor] = {}
-        self._reset(torch.arange(n, device=self.device))
+        self.reset_all()
+
+    def reset_all(self) -> None:
+        self._reset(torch.arange(self.num_envs, device=self.device))
         self._refresh()
 
     # -- state ----------------------------------------------------------------------

@@ -17,6 +17,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import torch  # noqa: E402
 
+from quadpush.training.session import torch_threads  # noqa: E402
 from quadpush.training.walker import walker_env  # noqa: E402
 
 log = logging.getLogger(__name__)
@@ -25,6 +26,7 @@ SETTLE_S = 2.0
 
 def tracking_report(robot: str, policy_path: str | Path, walker_cfg: dict, sim_cfg: dict, report_cfg: dict,
                     threads: int = 1, device: str = "cpu") -> dict:
+    torch_threads(sim_cfg["backend"], threads)
     cfg = {**walker_cfg, "episode_s": report_cfg["episode_s"], "command_resample_s": 1e9}
     env = walker_env(robot, cfg, sim_cfg, report_cfg["num_envs"], threads, report_cfg["seed"], device)
     policy = torch.jit.load(str(policy_path), map_location=env.device).eval()

@@ -57,5 +57,7 @@ def finish(runner: OnPolicyRunner, log_dir: str | Path, policy_out: str | Path, 
     log.info("exported %s, %s, %d metric rows", policy_out, checkpoint_out, rows)
 
 
-def torch_threads(threads: int) -> None:
-    torch.set_num_threads(max(1, threads))
+def torch_threads(backend: str, threads: int) -> None:
+    """On the CPU backend the simulator's threads take the cores: torch intra-op threads
+    spinning beside them slowed both by 5-50x in our measurements, so torch gets one."""
+    torch.set_num_threads(1 if backend == "mujoco" else max(1, threads))

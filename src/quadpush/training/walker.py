@@ -29,7 +29,7 @@ def walker_env(robot_name: str, walker_cfg: dict, sim_cfg: dict, num_envs: int, 
 def train_walker(robot_name: str, walker_cfg: dict, sim_cfg: dict, out_dir: str | Path, threads: int = 1,
                  device: str = "cpu") -> None:
     """Train (or resume) the walker of `robot_name`; write policy.pt, checkpoint.pt, metrics.csv."""
-    torch_threads(threads)
+    torch_threads(sim_cfg["backend"], threads)
     train = walker_cfg["train"]
     out_dir = Path(out_dir)
     env = walker_env(robot_name, walker_cfg, sim_cfg, train["num_envs"], threads, sim_cfg["seed"], device)
