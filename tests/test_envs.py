@@ -243,9 +243,9 @@ def _check_object_inertia(model: mujoco.MjModel, row: ObjectVariant, world: int)
     _, expected = inertial(row)
     ref, rbody, _, _ = _reference_object(row)
     np.testing.assert_allclose(_inertia_tensor(ref, rbody), expected, rtol=1e-6, atol=1e-9)
+    fields = f"body_inertia {model.body_inertia[body]}, body_iquat {model.body_iquat[body]}"
     np.testing.assert_allclose(_inertia_tensor(model, body), expected, rtol=1e-6, atol=1e-9,
-                               err_msg=f"world {world}: object inertia of {row.kind} row {row.index} "
-                                       f"(body_inertia {model.body_inertia[body]}, body_iquat {model.body_iquat[body]})")
+                               err_msg=f"world {world}: object inertia of {row.kind} row {row.index} ({fields})")
 
 
 def test_pushing_observations():

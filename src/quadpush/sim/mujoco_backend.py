@@ -104,6 +104,7 @@ class MujocoBackend:
             model.body_mass[body] = float(objects.mass[row])
             model.body_ipos[body] = objects.com[row].numpy()
             model.body_inertia[body] = objects.inertia[row].numpy()
+            model.body_iquat[body] = (1.0, 0.0, 0.0, 0.0)  # moments are about the body axes
             model.geom_size[box] = geoms.box_size[row].numpy()
             model.geom_size[cyl] = geoms.cylinder_size[row].numpy()
             model.geom_rbound[box] = float(geoms.box_rbound[row])
