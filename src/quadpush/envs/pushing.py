@@ -25,7 +25,7 @@ from quadpush.envs.walker_io import WalkerIO
 from quadpush.objects.variants import ObjectVariant
 from quadpush.robots.registry import RobotConfig
 from quadpush.sim.backend import PhysicsBackend
-from quadpush.sim.object_params import BOX, ObjectBatch
+from quadpush.sim.object_params import CYLINDER, ObjectBatch
 
 Walker = Callable[[torch.Tensor], torch.Tensor]
 ACTION_DIM = 3
@@ -125,9 +125,9 @@ class PushingEnv(VecEnv):
         pool, objects = self.pool, self.pool.objects
         self.row[ids] = rows
         if self.backend.layout.has_primitive_pair:
-            self.backend.set_objects(ids.cpu(), _select(objects, rows).to("cpu", torch.float64))
+            self.backend.set_objects(ids.cpu(), objects.select(rows).to("cpu", torch.float64))
         place_object(self.backend, ids, torch.zeros(len(ids), 2, device=self.device), pool.object_yaw[rows],
-                     objects.rest_height()[rows])
+                     objects.rest_z[rows])
         place_robot(self.backend, ids, self.robot, pool.robot_xy[rows], pool.robot_yaw[rows])
         self.backend.reset_worlds(ids)
         self.io.reset(ids)
@@ -137,7 +137,7 @@ class PushingEnv(VecEnv):
         self.dwell[ids] = 0
         self.prev_d_bg[ids] = (pool.goal_xy[rows]).norm(dim=-1)
         half = objects.half_extents[rows]
-        inscribed = torch.where(objects.kind[rows] == BOX, half[:, :2].min(-1).values, half[:, 0])
+        inscribed = torch.where(objects.kind[rows] == CYLINDER, half[:, 0], half[:, :2].min(-1).values)
         self.contact_distance[ids] = self.robot.front_reach + inscribed
         self.privileged[ids] = objects.privileged()[rows]
         self.episode_length_buf[ids] = 0
@@ -224,6 +224,3 @@ class PushingEnv(VecEnv):
 def objects_dim(pool: EpisodePool) -> int:
     return pool.objects.privileged().shape[-1]
 
-
-def _select(objects: ObjectBatch, rows: torch.Tensor) -> ObjectBatch:
-    return ObjectBatch(**{k: getattr(objects, k)[rows] for k in ("kind", "half_extents", "mass", "friction", "com", "inertia")})

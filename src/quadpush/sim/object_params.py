@@ -9,17 +9,20 @@ worlds; its geom types do not). The body's inertial is explicit, so geoms carry 
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
+import numpy as np
 import torch
 
+from quadpush.objects.decompose import Prototype
 from quadpush.objects.variants import ObjectVariant
 from quadpush.scene import INACTIVE_SIZE
 
 BOX, CYLINDER, MESH = 0, 1, 2
 KIND_CODES = {"box": BOX, "cylinder": CYLINDER, "mesh": MESH}
 PRIVILEGED_DIM = 10
+FLOAT_FIELDS = ("half_extents", "mass", "friction", "com", "inertia", "rest_z")
 
 
 @dataclass
@@ -32,6 +35,7 @@ class ObjectBatch:
     friction: torch.Tensor  # (N,) sliding friction of the object's colliders
     com: torch.Tensor  # (N, 3) centre of mass in the body frame (offset from the centre)
     inertia: torch.Tensor  # (N, 3) principal inertia about the CoM, body-aligned axes
+    rest_z: torch.Tensor  # (N,) height of the body origin when the object rests on the floor
 
     def __len__(self) -> int:
         return int(self.kind.shape[0])
@@ -39,17 +43,16 @@ class ObjectBatch:
     def to(self, device: torch.device | str, dtype: torch.dtype = torch.float32) -> ObjectBatch:
         return ObjectBatch(
             kind=self.kind.to(device),
-            **{k: getattr(self, k).to(device, dtype) for k in ("half_extents", "mass", "friction", "com", "inertia")},
+            **{k: getattr(self, k).to(device, dtype) for k in FLOAT_FIELDS},
         )
+
+    def select(self, rows: torch.Tensor) -> ObjectBatch:
+        return ObjectBatch(kind=self.kind[rows], **{k: getattr(self, k)[rows] for k in FLOAT_FIELDS})
 
     def privileged(self) -> torch.Tensor:
         """(N, PRIVILEGED_DIM) context for the ROA teacher: mass, friction, size, CoM, family."""
         onehot = torch.stack([self.kind == BOX, self.kind == CYLINDER], dim=-1).to(self.mass.dtype)
         return torch.cat([self.mass[:, None], self.friction[:, None], self.half_extents, self.com, onehot], dim=-1)
-
-    def rest_height(self) -> torch.Tensor:
-        """(N,) height of the body origin when the object rests on the floor."""
-        return self.half_extents[:, 2]
 
 
 def solid_inertia(kind: torch.Tensor, half_extents: torch.Tensor, mass: torch.Tensor) -> torch.Tensor:
@@ -79,6 +82,29 @@ def batch_from_variants(rows: Sequence[ObjectVariant]) -> ObjectBatch:
         friction=torch.tensor([r.friction for r in rows], dtype=torch.float64),
         com=torch.tensor([[r.cx, r.cy, r.cz] for r in rows], dtype=torch.float64),
         inertia=solid_inertia(kind, half, mass),
+        rest_z=half[:, 2].clone(),
+    )
+
+
+def batch_from_mesh_variants(rows: Sequence[ObjectVariant], prototypes: Mapping[str, Prototype]) -> ObjectBatch:
+    """Object parameters of unseen-mesh rows: bounds of the scaled convex parts as size,
+    mass properties from the source mesh (as the compiled body has them)."""
+    half, rest, inertia = [], [], []
+    for r in rows:
+        proto = prototypes[r.prototype]
+        verts = np.concatenate([p.vertices for p in proto.scaled_parts(r.scale)])
+        lo, hi = verts.min(0), verts.max(0)
+        half.append((hi - lo) / 2)
+        rest.append(-lo[2])
+        inertia.append(np.linalg.eigvalsh(proto.inertia_for(r.scale, r.mass)))
+    return ObjectBatch(
+        kind=torch.full((len(rows),), MESH, dtype=torch.long),
+        half_extents=torch.tensor(np.array(half)),
+        mass=torch.tensor([r.mass for r in rows], dtype=torch.float64),
+        friction=torch.tensor([r.friction for r in rows], dtype=torch.float64),
+        com=torch.tensor([[r.cx, r.cy, r.cz] for r in rows], dtype=torch.float64),
+        inertia=torch.tensor(np.array(inertia)),
+        rest_z=torch.tensor(rest, dtype=torch.float64),
     )
 
 

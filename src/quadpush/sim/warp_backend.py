@@ -34,12 +34,15 @@ CAPACITY_OVERFLOW = (
     mjw.OverflowType.NEFC | mjw.OverflowType.NJMAX_NNZ | mjw.OverflowType.BROADPHASE
     | mjw.OverflowType.NARROWPHASE | mjw.OverflowType.CCD
 )
-# Contacts and constraint rows per world. A Go1 pushing a box peaks at 17 contacts and
-# 73 rows (tests/test_parity.py, the feet are condim-6 elliptic contacts: 6 rows each);
-# a fall onto the object adds leg and trunk contacts. Twice the peak leaves room for
-# that; nconmax is pooled over worlds, so only njmax bounds any single world.
+# Capacity per world. nconmax bounds broadphase candidate pairs and contacts, pooled
+# over all worlds (naconmax = nconmax * N); njmax bounds each world's constraint rows
+# (a foot contact is condim-6 elliptic: 6 rows; the object's are 3). Measured with a
+# Go1 and the id-suite objects: the parity push (tests/test_parity.py) peaks at 15
+# candidates and 66 rows per world; 16 robots dropped in random orientations onto and
+# beside their objects at 13.4 candidates per world on average and 87 rows in the
+# worst world. Each default leaves about 1.5 to 2 times that; step() raises if exceeded.
 DEFAULT_NCONMAX = 32
-DEFAULT_NJMAX = 160
+DEFAULT_NJMAX = 128
 
 
 class WarpBackend:
