@@ -206,9 +206,13 @@ class PushingEnv(VecEnv):
 
     def _final(self, dones: torch.Tensor) -> dict[str, torch.Tensor]:
         """Per-world end-of-episode state (valid where `dones`): what evaluation records."""
+        q = self.backend.layout.object_qpos
         return {"row": self.row.clone(), "position_error": self.geo.d_bg.clone(),
                 "yaw_error": self.geo.yaw_error.abs(), "fallen": self._fallen(self.state),
-                "dwell": self.dwell.clone(), "done": dones.clone()}
+                "dwell": self.dwell.clone(), "done": dones.clone(),
+                "robot_pose": self.backend.qpos[:, 0:7].float().clone(),
+                "object_pose": self.backend.qpos[:, q : q + 7].float().clone(),
+                "goal_xy": self.goal_xy.clone(), "goal_yaw": self.goal_yaw.clone()}
 
     def _episode_log(self, dones: torch.Tensor) -> dict[str, torch.Tensor]:
         if not dones.any():

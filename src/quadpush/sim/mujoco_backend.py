@@ -55,6 +55,11 @@ class MujocoBackend:
         self._datas = [mujoco.MjData(first) for _ in range(self._threads)]
         self._pool = rollout.Rollout(nthread=self._threads if self._threads > 1 else 0)
         self._groups = self._group_by_signature()
+        if self.layout.has_primitive_pair:
+            # set_objects resizes colliders but not the compiled per-body BVH that MuJoCo C's
+            # midphase culls against, which would hide a grown collider: skip the midphase.
+            for model in self.models:
+                model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_MIDPHASE
         state = torch.from_numpy(self._state)
         control = torch.from_numpy(self._control[:, 0])
         nq, nv, nu = first.nq, first.nv, first.nu

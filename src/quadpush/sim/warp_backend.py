@@ -24,9 +24,9 @@ from quadpush.sim.object_params import ObjectBatch, pair_geom_fields
 OBJECT_FIELDS = (
     "body_mass", "body_ipos", "body_iquat", "body_inertia", "geom_size", "geom_friction", "geom_rbound", "geom_aabb",
 )
-# MuJoCo (w, x, y, z) order, which MuJoCo Warp keeps. ObjectBatch.inertia is about the
-# body axes, while the compiler may have rotated the inertial frame to sort the
-# principal moments of the scene's own object (fullinertia).
+# ObjectBatch.inertia is about the body axes, but the compiler rotates the inertial frame
+# of the scene's own object to sort its principal moments; MujocoBackend resets it too.
+# MuJoCo's (w, x, y, z) order, which MuJoCo Warp keeps.
 BODY_ALIGNED_IQUAT = (1.0, 0.0, 0.0, 0.0)
 # Buffers whose overflow drops contacts or constraint rows, i.e. changes the physics.
 # (Solver iteration limits also set bits in d.overflow; they only cost accuracy.)
@@ -82,8 +82,8 @@ class WarpBackend:
         self._time = wp.to_torch(d.time)
         self._fields = {name: wp.to_torch(getattr(self.model, name)) for name in batched}
         # Overflow flags are sticky (only mjw.reset_data clears them). Copying them to
-        # pinned host memory inside the step lets step() check them without a device sync;
-        # on CUDA it may see them one step() late.
+        # (pinned) host memory at the end of each step() lets step() check them without
+        # waiting for the GPU, so on CUDA an overflow may be reported a step() or two late.
         self._overflow_host = wp.zeros(num_worlds, dtype=int, device="cpu", pinned=self._wp_device.is_cuda)
         self._overflow_flags = wp.to_torch(self._overflow_host)
         self._use_graph = self._wp_device.is_cuda and wp.is_mempool_enabled(self._wp_device)
@@ -95,6 +95,7 @@ class WarpBackend:
         wp.copy(self._overflow_host, self.data.overflow)
 
     def _capture(self) -> wp.Graph:
+        """Record step() once; it replays on the arrays that the views write in place."""
         # Collecting stale Warp objects mid-capture would record their frees into the graph.
         gc.disable()
         try:
@@ -119,7 +120,7 @@ class WarpBackend:
         if bool(flags.any()):
             worlds = flags.nonzero().flatten().tolist()
             seen = functools.reduce(operator.or_, flags[worlds].tolist())
-            names = [f.name for f in mjw.OverflowType if f.bit_count() == 1 and f & seen]
+            names = [f.name for f in mjw.OverflowType if f & seen]
             raise RuntimeError(
                 f"MuJoCo Warp buffer overflow {names} in worlds {worlds[:10]}: contacts or constraint "
                 f"rows were dropped; raise nconmax (now {self.data.naconmax // self.num_worlds}) "

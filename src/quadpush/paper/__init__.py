@@ -1,0 +1,1 @@
+"""The paper outputs: Table III and Figures 3-5."""
