@@ -18,6 +18,8 @@ import mujoco_warp as mjw
 import torch
 import warp as wp
 
+wp.config.quiet = True  # kernel load messages would drown the training log
+
 from quadpush.sim.layout import SceneLayout, scene_layout
 from quadpush.sim.object_params import ObjectBatch, pair_geom_fields
 

@@ -1,0 +1,76 @@
+"""Command line: the stages' entry points outside Snakemake (GPU machines, clusters).
+
+    quadpush train-walker go1 --out results/walkers/go1 --set simulation.backend=warp \\
+        --set simulation.device=cuda:0 --set walker.train.num_envs=4096
+    quadpush walker-report go1 --policy results/walkers/go1/policy.pt --out results/walkers/go1
+
+`--set key=value` overrides any config key (YAML value syntax); the result is validated
+like config.yaml itself.
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import logging
+import sys
+from pathlib import Path
+
+import yaml
+
+from quadpush import rule_params
+from quadpush.config import load_config, validate_config
+from quadpush.logs import job_logging
+
+
+def apply_overrides(config: dict, overrides: list[str]) -> dict:
+    config = copy.deepcopy(config)
+    for item in overrides:
+        key, sep, value = item.partition("=")
+        if not sep:
+            raise SystemExit(f"--set {item!r}: expected key=value")
+        node = config
+        *parents, leaf = key.split(".")
+        for part in parents:
+            if part not in node or not isinstance(node[part], dict):
+                raise SystemExit(f"--set {key}: no config section {part!r}")
+            node = node[part]
+        node[leaf] = yaml.safe_load(value)
+    return validate_config(config)
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(prog="quadpush", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--config", default="config.yaml")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    parser.add_argument("--threads", type=int, default=1)
+    sub = parser.add_subparsers(dest="command", required=True)
+    walker = sub.add_parser("train-walker", help="train (or resume) a robot's walker")
+    walker.add_argument("robot")
+    walker.add_argument("--out", required=True, type=Path)
+    report = sub.add_parser("walker-report", help="tracking report of a trained walker")
+    report.add_argument("robot")
+    report.add_argument("--policy", required=True, type=Path)
+    report.add_argument("--out", required=True, type=Path)
+    args = parser.parse_args(argv)
+    config = apply_overrides(load_config(args.config), args.set)
+    sim = config["simulation"]
+    args.out.mkdir(parents=True, exist_ok=True)
+    with job_logging(args.out / f"{args.command}.log"):
+        logging.getLogger("quadpush").info("command: %s", " ".join(sys.argv))
+        if args.command == "train-walker":
+            from quadpush.training.walker import train_walker
+
+            train_walker(args.robot, rule_params.walker_params(config, args.robot), sim, args.out,
+                         threads=args.threads, device=sim["device"])
+        else:
+            from quadpush.evaluation.walker_report import tracking_report, write_report
+
+            result = tracking_report(args.robot, args.policy, rule_params.walker_params(config, args.robot), sim,
+                                     config["walker"]["report"], threads=args.threads, device=sim["device"])
+            write_report(result, args.out / "report.json", args.out / "report.png")
+
+
+if __name__ == "__main__":
+    main()
