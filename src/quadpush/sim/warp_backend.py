@@ -18,10 +18,10 @@ import mujoco_warp as mjw
 import torch
 import warp as wp
 
-wp.config.quiet = True  # kernel load messages would drown the training log
-
 from quadpush.sim.layout import SceneLayout, scene_layout
 from quadpush.sim.object_params import ObjectBatch, pair_geom_fields
+
+wp.config.quiet = True  # kernel load messages would drown the training log
 
 OBJECT_FIELDS = (
     "body_mass", "body_ipos", "body_iquat", "body_inertia", "geom_size", "geom_friction", "geom_rbound", "geom_aabb",
