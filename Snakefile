@@ -17,6 +17,9 @@ validate_config(
 include: "workflow/rules/common.smk"
 include: "workflow/rules/objects.smk"
 include: "workflow/rules/walkers.smk"
+include: "workflow/rules/pushing.smk"
+include: "workflow/rules/evaluate.smk"
+include: "workflow/rules/paper.smk"
 
 
 rule all:
@@ -24,3 +27,4 @@ rule all:
     input:
         rules.objects.input,
         rules.walkers.input,
+        rules.table3.output,

@@ -194,3 +194,36 @@ pushing:
   termination:
     object_tilt: 0.8    # [rad] object knocked over
     max_goal_distance: 4.0  # [m] object pushed far away from the goal (x size_scale)
+  train:                # the teacher: PPO + ROA regularisation (rsl-rl-lib custom classes)
+    num_envs: 4096
+    iterations: 1500
+    num_steps_per_env: 24
+    save_interval: 50
+    hidden_dims: [256, 128, 64]
+    init_noise_std: 0.5
+    learning_rate: 1.0e-3
+    entropy_coef: 0.005
+    num_learning_epochs: 5
+    num_mini_batches: 4
+    gamma: 0.99
+    lam: 0.95
+    desired_kl: 0.01
+  roa:                  # Fu et al. 2022; schedule [start, end, t0, T] in updates
+    latent_dim: 8
+    teacher_rnn_hidden_dim: 64
+    student_rnn_hidden_dim: 256
+    reg_coef_schedule: [0.0, 0.1, 300, 700]   # authors: [0, 0.1, 3000, 7000] over 10k+ updates
+    student_rollout_every: 20
+    adaptation_learning_rate: 1.0e-3
+  student:              # adaptation-only iterations after the teacher: student acts, encoder learns
+    iterations: 200
+  # Use the teacher/student shipped in assets/pretrained/<robot>/ unless listed here.
+  retrain: []
+
+# Evaluation suites and the paper outputs.
+evaluation:
+  policies: [teacher, student]
+  criteria:             # success at the episode's end: position [m] and yaw [deg] tolerances
+    C1: {position: 0.15, yaw_deg: 15.0}
+    C2: {position: 0.10, yaw_deg: 10.0}
+  mcap_episodes: 3      # episodes of each evaluation written as MCAP logs

@@ -22,3 +22,23 @@ walker:
     num_envs: 8
     episode_s: 3.0
     seed: 1
+pushing:
+  episode_s: 2.0
+  train_pool_size: 16
+  train:
+    num_envs: 16
+    iterations: 2
+    num_steps_per_env: 8
+    save_interval: 1
+    hidden_dims: [32]
+  roa:
+    latent_dim: 4
+    teacher_rnn_hidden_dim: 16
+    student_rnn_hidden_dim: 16
+    reg_coef_schedule: [0.0, 0.1, 0, 2]
+    student_rollout_every: 2
+    adaptation_learning_rate: 1.0e-3
+  student:
+    iterations: 1
+evaluation:
+  mcap_episodes: 1

@@ -78,9 +78,36 @@ def walker_params(config: dict, robot: str) -> dict:
     return walker
 
 
-def walker_sources(config: dict, pretrained_root: str) -> tuple[list[str], list[str]]:
-    """(robots whose walker is trained, robots whose shipped walker is used)."""
-    shipped = [r for r in config["robots"] if (Path(pretrained_root) / r / "walker" / "policy.pt").is_file()]
-    retrain = set(config["walker"]["retrain"])
-    use_shipped = [r for r in shipped if r not in retrain]
+def shipped_sources(config: dict, pretrained_root: str, stage: str, retrain: list[str]) -> tuple[list[str], list[str]]:
+    """(robots that train `stage`, robots that use the `stage` shipped under `pretrained_root`)."""
+    shipped = [r for r in config["robots"] if (Path(pretrained_root) / r / stage / "policy.pt").is_file()]
+    use_shipped = [r for r in shipped if r not in set(retrain)]
     return [r for r in config["robots"] if r not in use_shipped], use_shipped
+
+
+def pushing_params(config: dict, robot: str) -> dict:
+    """What a pushing job reads: the pushing, walker and simulation sections, and the
+    objects section sliced to this robot's ID training families."""
+    objects = config["objects"]
+    return {
+        "pushing": {k: v for k, v in config["pushing"].items() if k != "retrain"},
+        "walker": {k: config["walker"][k] for k in ("action_clip", "termination")},
+        "simulation": config["simulation"],
+        "objects": {
+            "robot_scale": {robot: objects["robot_scale"][robot]},
+            "episode": objects["episode"],
+            "families": {f: {"id": objects["families"][f]["id"]} for f in PRIMITIVE_FAMILIES},
+        },
+    }
+
+
+def evaluation_params(config: dict, robot: str) -> dict:
+    """What an evaluation job reads (never the success criteria: those are scored later)."""
+    return {
+        "simulation": config["simulation"],
+        "pushing": {k: config["pushing"][k] for k in
+                    ("high_level_decimation", "episode_s", "reward_weights", "reward_constants", "termination")},
+        "walker": {k: config["walker"][k] for k in ("action_clip", "termination")},
+        "robot_scale": config["objects"]["robot_scale"][robot],
+        "mcap_episodes": config["evaluation"]["mcap_episodes"],
+    }

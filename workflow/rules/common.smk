@@ -10,6 +10,9 @@ UNSEEN_FAMILIES = rule_params.unseen_families(config)
 PRETRAINED = "assets/pretrained"
 # GPU rules hold one `gpu` resource when the backend is MuJoCo Warp (use --resources gpu=N).
 GPU_JOB = 1 if config["simulation"]["backend"] == "warp" else 0
+# What every trained policy stage writes (and what a shipped one holds).
+POLICY_FILES = ("policy.pt", "checkpoint.pt", "metrics.csv")
+POLICIES = config["evaluation"]["policies"]
 
 
 wildcard_constraints:
@@ -18,6 +21,7 @@ wildcard_constraints:
     family="[a-z0-9_]+",
     shape="[a-z0-9_]+",
     k=r"\d+",
+    policy="teacher|student",
 
 
 def suite_family_pairs():

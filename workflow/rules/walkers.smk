@@ -2,8 +2,9 @@
 # exported to TorchScript; a tracking report per walker. Robots with a walker shipped in
 # assets/pretrained/<robot>/walker/ use it unless config.walker.retrain lists them.
 
-TRAIN_WALKERS, SHIPPED_WALKERS = rule_params.walker_sources(config, PRETRAINED)
-WALKER_FILES = ("policy.pt", "checkpoint.pt", "metrics.csv")
+TRAIN_WALKERS, SHIPPED_WALKERS = rule_params.shipped_sources(
+    config, PRETRAINED, "walker", config["walker"]["retrain"]
+)
 
 if TRAIN_WALKERS:
 
@@ -34,9 +35,9 @@ if SHIPPED_WALKERS:
     rule walker_shipped:
         """Use the walker shipped with the repository (no training)."""
         input:
-            [f"{PRETRAINED}/{{robot}}/walker/{name}" for name in WALKER_FILES],
+            [f"{PRETRAINED}/{{robot}}/walker/{name}" for name in POLICY_FILES],
         output:
-            [f"{RESULTS}/walkers/{{robot}}/{name}" for name in WALKER_FILES],
+            [f"{RESULTS}/walkers/{{robot}}/{name}" for name in POLICY_FILES],
         wildcard_constraints:
             robot="|".join(SHIPPED_WALKERS),
         log:

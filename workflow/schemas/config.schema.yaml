@@ -6,7 +6,7 @@ description: >
   Ranges are [low, high] pairs; src/quadpush/config.py also checks low < high.
 type: object
 additionalProperties: false
-required: [robots, simulation, objects, walker, pushing]
+required: [robots, simulation, objects, walker, pushing, evaluation]
 $defs:
   ppo_train:
     type: object
@@ -237,8 +237,29 @@ properties:
   pushing:
     type: object
     additionalProperties: false
-    required: [high_level_decimation, episode_s, train_pool_size, reward_weights, reward_constants, termination]
+    required: [high_level_decimation, episode_s, train_pool_size, reward_weights, reward_constants, termination, train, roa, student, retrain]
     properties:
+      retrain:
+        type: array
+        items: {enum: [go1, anymal_c, spot]}
+      train: {$ref: "#/$defs/ppo_train"}
+      roa:
+        type: object
+        additionalProperties: false
+        required: [latent_dim, teacher_rnn_hidden_dim, student_rnn_hidden_dim, reg_coef_schedule, student_rollout_every, adaptation_learning_rate]
+        properties:
+          latent_dim: {type: integer, minimum: 1}
+          teacher_rnn_hidden_dim: {type: integer, minimum: 1}
+          student_rnn_hidden_dim: {type: integer, minimum: 1}
+          reg_coef_schedule: {type: array, items: {type: number, minimum: 0}, minItems: 4, maxItems: 4}
+          student_rollout_every: {type: integer, minimum: 2}
+          adaptation_learning_rate: {type: number, exclusiveMinimum: 0}
+      student:
+        type: object
+        additionalProperties: false
+        required: [iterations]
+        properties:
+          iterations: {type: integer, minimum: 0}
       high_level_decimation: {type: integer, minimum: 1}
       episode_s: {type: number, exclusiveMinimum: 0}
       train_pool_size: {type: integer, minimum: 1}
@@ -261,3 +282,24 @@ properties:
         properties:
           object_tilt: {type: number, exclusiveMinimum: 0}
           max_goal_distance: {type: number, exclusiveMinimum: 0}
+  evaluation:
+    type: object
+    additionalProperties: false
+    required: [policies, criteria, mcap_episodes]
+    properties:
+      policies:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {enum: [teacher, student]}
+      criteria:
+        type: object
+        minProperties: 1
+        additionalProperties:
+          type: object
+          additionalProperties: false
+          required: [position, yaw_deg]
+          properties:
+            position: {type: number, exclusiveMinimum: 0}
+            yaw_deg: {type: number, exclusiveMinimum: 0}
+      mcap_episodes: {type: integer, minimum: 0}

@@ -137,3 +137,38 @@ def _parse(row: dict) -> dict:
                 except ValueError:
                     out[key] = value
     return out
+
+
+def load_policy(kind: str, path: str | Path, device: torch.device) -> Policy:
+    """The exported teacher (reads the privileged group) or student (policy group only)."""
+    module = torch.jit.load(str(path), map_location=device).eval()
+    module.reset()
+    if kind == "teacher":
+        return lambda obs: module(obs["policy"], obs["privileged"])
+    return lambda obs: module(obs["policy"])
+
+
+def evaluate_cell(robot: str, policy_kind: str, policy_path: str | Path, walker_path: str | Path,
+                  table_path: str | Path, prototype_paths: Sequence[str | Path], cfg: dict, records_out: str | Path,
+                  traces_out: str | Path, mcap_dir: str | Path, threads: int = 1) -> None:
+    """Evaluate one (robot, policy, suite, family) cell; `cfg` holds the simulation, pushing,
+    walker, robot_scale and evaluation.mcap_episodes slices."""
+    from quadpush.objects.decompose import load_prototype
+    from quadpush.objects.variants import read_variant_table
+    from quadpush.training.session import torch_threads
+
+    torch_threads("mujoco", threads)
+    rows = read_variant_table(table_path)
+    prototypes = {f"{Path(p).parent.name}_{Path(p).stem}": load_prototype(p) for p in prototype_paths}
+    walker = torch.jit.load(str(walker_path), map_location="cpu").eval()
+    env = eval_env(robot, rows, prototypes, walker, cfg["simulation"], cfg["pushing"], cfg["walker"],
+                   cfg["robot_scale"]["size_scale"], threads)
+    policy = load_policy(policy_kind, policy_path, env.device)
+    log.info("%s %s on %s: %d episodes", robot, policy_kind, table_path, len(rows))
+    records, traces, logs = rollout_rows(env, policy, cfg["mcap_episodes"])
+    write_records(records, records_out)
+    np.savez_compressed(traces_out, errors=traces, dt=env.dt)
+    mcap_dir = Path(mcap_dir)
+    mcap_dir.mkdir(parents=True, exist_ok=True)
+    for i, episode in enumerate(logs):
+        episode.write(mcap_dir / f"episode_{i}.mcap")

@@ -152,3 +152,14 @@ def ranges_note(objects_cfg: Mapping) -> str:
     scales = ", ".join(f"{r} x{s['size_scale']} size, x{s['mass_scale']} mass"
                        for r, s in objects_cfg["robot_scale"].items())
     return "; ".join(parts) + f". Go1 scale; {scales}."
+
+
+def make_table3(cells: Sequence[Sequence[str]], records: Sequence[str], traces: Sequence[str], evaluation_cfg: Mapping,
+                objects_cfg: Mapping, out_md: str | Path, out_tex: str | Path, out_csv: str | Path) -> None:
+    """Score every evaluation cell under the configured criteria and write Table III."""
+    from quadpush.paper.scoring import criteria_from_config
+
+    inputs = [CellInput(*cell, rec, tr) for cell, rec, tr in zip(cells, records, traces, strict=True)]
+    criteria = criteria_from_config(evaluation_cfg)
+    table, _ = compute_cells(inputs, criteria)
+    write_table3(table, criteria, ranges_note(objects_cfg), out_md, out_tex, out_csv)

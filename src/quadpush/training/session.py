@@ -5,29 +5,37 @@ from __future__ import annotations
 import logging
 import shutil
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import torch
 from rsl_rl.env import VecEnv
 from rsl_rl.runners import OnPolicyRunner
 
-from quadpush.training.checkpoints import latest_readable
+from quadpush.training.checkpoints import latest_readable, read_checkpoint
 from quadpush.training.metrics import write_metrics_csv
 
 log = logging.getLogger(__name__)
 
 
-def run_training(env: VecEnv, train_cfg: dict, iterations: int, log_dir: str | Path, device: str) -> OnPolicyRunner:
+def run_training(env: VecEnv, train_cfg: dict, iterations: int, log_dir: str | Path, device: str,
+                 init_from: str | Path | None = None) -> OnPolicyRunner:
     """Train for `iterations` in total, resuming from the newest readable checkpoint in `log_dir`.
 
     rsl-rl saves `model_<it>.pt` every `save_interval` iterations and at the end, so a
-    killed run loses at most `save_interval` iterations.
+    killed run loses at most `save_interval` iterations. A fresh run starts from the
+    models (not optimizer or iteration) of `init_from` when given.
     """
     log_dir = Path(log_dir)
     log_dir.mkdir(parents=True, exist_ok=True)
     runner = OnPolicyRunner(env, train_cfg, log_dir=str(log_dir), device=device)
     start = 0
     resume = latest_readable(log_dir)
+    if resume is None and init_from is not None:
+        read_checkpoint(init_from)
+        runner.load(str(init_from), load_cfg={"actor": True, "critic": True, "optimizer": False, "iteration": False},
+                    map_location=device)
+        log.info("starting from the models of %s", init_from)
     if resume is not None:
         runner.load(str(resume), map_location=device)
         start = runner.current_learning_iteration + 1
@@ -44,11 +52,15 @@ def run_training(env: VecEnv, train_cfg: dict, iterations: int, log_dir: str | P
 
 
 def finish(runner: OnPolicyRunner, log_dir: str | Path, policy_out: str | Path, checkpoint_out: str | Path,
-           metrics_out: str | Path) -> None:
-    """Export the deterministic policy (TorchScript, normalizer inside), copy the final
-    checkpoint and write the per-iteration metrics CSV."""
+           metrics_out: str | Path, export: Callable[[torch.nn.Module, Path], None] | None = None) -> None:
+    """Export the deterministic policy (TorchScript, normalizer inside; `export(actor, path)`
+    when given, else rsl-rl's own export), copy the final checkpoint and write the
+    per-iteration metrics CSV."""
     policy_out = Path(policy_out)
-    runner.export_policy_to_jit(str(policy_out.parent), policy_out.name)
+    if export is None:
+        runner.export_policy_to_jit(str(policy_out.parent), policy_out.name)
+    else:
+        export(runner.alg.get_policy(), policy_out)
     newest = latest_readable(log_dir)
     if newest is None:
         raise RuntimeError(f"no checkpoint in {log_dir} after training")

@@ -1,0 +1,40 @@
+# Stage 4, evaluate: each policy on each suite's variant table (500 episodes by default),
+# one record per episode, error traces, MCAP logs of the first few episodes.
+
+
+rule evaluate:
+    """Roll one policy out on every row of one suite's variant table."""
+    input:
+        walker=f"{RESULTS}/walkers/{{robot}}/policy.pt",
+        policy=f"{RESULTS}/pushing/{{robot}}/{{policy}}/policy.pt",
+        table=f"{RESULTS}/objects/{{robot}}/{{suite}}/{{family}}.csv",
+        prototypes=lambda wc: rule_params.table_prototypes(config, wc.suite, wc.family, RESULTS),
+    output:
+        records=f"{RESULTS}/eval/{{robot}}/{{policy}}/{{suite}}/{{family}}/records.csv",
+        traces=f"{RESULTS}/eval/{{robot}}/{{policy}}/{{suite}}/{{family}}/traces.npz",
+        mcap=directory(f"{RESULTS}/eval/{{robot}}/{{policy}}/{{suite}}/{{family}}/mcap"),
+    params:
+        cfg=lambda wc: rule_params.evaluation_params(config, wc.robot),
+    threads: workflow.cores
+    log:
+        f"{LOGS}/eval/{{robot}}/{{policy}}/{{suite}}/{{family}}.log",
+    benchmark:
+        f"{BENCH}/eval/{{robot}}/{{policy}}/{{suite}}/{{family}}.tsv"
+    script:
+        "../scripts/evaluate.py"
+
+
+def evaluation_cells():
+    """(robot, policy, suite, family) of every cell Table III and the figures read."""
+    return [
+        (robot, policy, suite, family)
+        for robot in ROBOTS
+        for policy in POLICIES
+        for suite, family in suite_family_pairs()
+    ]
+
+
+def cell_files(kind):
+    return [
+        f"{RESULTS}/eval/{r}/{p}/{s}/{f}/{kind}" for r, p, s, f in evaluation_cells()
+    ]

@@ -1,0 +1,62 @@
+# Stage 3, pushing: per robot, the ROA teacher on the frozen walker, then the student.
+# Shipped policies (assets/pretrained/<robot>/{teacher,student}/) are used unless
+# config.pushing.retrain lists the robot.
+
+TRAIN_PUSHING, SHIPPED_PUSHING = rule_params.shipped_sources(
+    config, PRETRAINED, "teacher", config["pushing"]["retrain"]
+)
+
+if TRAIN_PUSHING:
+
+    rule pushing_policy:
+        """Train (or resume) one robot's teacher, or its student from the teacher."""
+        input:
+            walker=f"{RESULTS}/walkers/{{robot}}/policy.pt",
+            teacher=lambda wc: (
+                [f"{RESULTS}/pushing/{wc.robot}/teacher/checkpoint.pt"]
+                if wc.policy == "student"
+                else []
+            ),
+        output:
+            [f"{RESULTS}/pushing/{{robot}}/{{policy}}/{name}" for name in POLICY_FILES],
+        wildcard_constraints:
+            robot="|".join(TRAIN_PUSHING),
+        params:
+            cfg=lambda wc: rule_params.pushing_params(config, wc.robot),
+        threads: workflow.cores
+        resources:
+            gpu=GPU_JOB,
+        log:
+            f"{LOGS}/pushing/{{robot}}_{{policy}}.log",
+        benchmark:
+            f"{BENCH}/pushing/{{robot}}_{{policy}}.tsv"
+        script:
+            "../scripts/train_pushing.py"
+
+
+if SHIPPED_PUSHING:
+
+    rule pushing_shipped:
+        """Use the teacher or student shipped with the repository (no training)."""
+        input:
+            [f"{PRETRAINED}/{{robot}}/{{policy}}/{name}" for name in POLICY_FILES],
+        output:
+            [f"{RESULTS}/pushing/{{robot}}/{{policy}}/{name}" for name in POLICY_FILES],
+        wildcard_constraints:
+            robot="|".join(SHIPPED_PUSHING),
+        log:
+            f"{LOGS}/pushing/{{robot}}_{{policy}}.log",
+        benchmark:
+            f"{BENCH}/pushing/{{robot}}_{{policy}}.tsv"
+        shell:
+            "for f in {input}; do cp $f {RESULTS}/pushing/{wildcards.robot}/{wildcards.policy}/; done > {log} 2>&1"
+
+
+rule pushing:
+    """Every configured robot's teacher and student."""
+    input:
+        [
+            f"{RESULTS}/pushing/{robot}/{policy}/policy.pt"
+            for robot in ROBOTS
+            for policy in ("teacher", "student")
+        ],
