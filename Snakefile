@@ -20,6 +20,7 @@ include: "workflow/rules/walkers.smk"
 include: "workflow/rules/pushing.smk"
 include: "workflow/rules/evaluate.smk"
 include: "workflow/rules/paper.smk"
+include: "workflow/rules/archive.smk"
 
 
 rule all:

@@ -53,7 +53,11 @@ def main(argv: list[str] | None = None) -> None:
     report.add_argument("robot")
     report.add_argument("--policy", required=True, type=Path)
     report.add_argument("--out", required=True, type=Path)
+    verify = sub.add_parser("verify", help="check a reviewer archive and recompute Table III from it")
+    verify.add_argument("archive", type=Path)
     args = parser.parse_args(argv)
+    if args.command == "verify":
+        raise SystemExit(_verify(args.archive))
     config = apply_overrides(load_config(args.config), args.set)
     sim = config["simulation"]
     args.out.mkdir(parents=True, exist_ok=True)
@@ -70,6 +74,20 @@ def main(argv: list[str] | None = None) -> None:
             result = tracking_report(args.robot, args.policy, rule_params.walker_params(config, args.robot), sim,
                                      config["walker"]["report"], threads=args.threads, device=sim["device"])
             write_report(result, args.out / "report.json", args.out / "report.png")
+
+
+def _verify(archive: Path) -> int:
+    from quadpush.archive import ArchiveError, verify_archive
+
+    try:
+        problems = verify_archive(archive)
+    except ArchiveError as exc:
+        print(f"FAILED: {exc}")
+        return 2
+    for problem in problems:
+        print(f"FAILED: {problem}")
+    print(f"{archive}: {'OK' if not problems else f'{len(problems)} problem(s)'}")
+    return 1 if problems else 0
 
 
 if __name__ == "__main__":

@@ -1,0 +1,196 @@
+"""Figure 5: six snapshots of one unseen-chair rollout, rendered offscreen.
+
+The MCAP log keeps base and object poses only, so the logged episode is re-simulated
+with the evaluation code to recover every joint angle: MuJoCo C is deterministic, and
+the re-simulation is checked against the log. Snapshots are rendered with
+mujoco.Renderer from a visual copy of the same scene (evaluation models drop visuals).
+MuJoCo binds its OpenGL backend when it is imported, from MUJOCO_GL: egl (a GPU
+driver, or Mesa's EGL on CPU) or osmesa (Mesa's software OSMesa).
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import os
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import torch
+from matplotlib import rc_context
+from matplotlib.figure import Figure
+
+from quadpush.evaluation.mcap_log import read_poses
+from quadpush.evaluation.pushing_eval import eval_env, load_policy
+from quadpush.objects.decompose import Prototype, load_prototype
+from quadpush.objects.variants import ObjectVariant, read_variant_table
+from quadpush.paper.figures import STYLE, save
+from quadpush.robots.registry import get_robot
+from quadpush.scene import GOAL_BODY, OBJECT_BODY, build_scene
+from quadpush.sim.backend import PhysicsBackend
+from quadpush.sim.layout import scene_layout
+
+log = logging.getLogger(__name__)
+FRAMES = 6
+FRAME_SIZE = (480, 640)  # height, width [px]; at most the scene's offscreen buffer (720, 1280)
+OBJECT_RGBA = (0.85, 0.45, 0.15, 1.0)
+CAMERA_DISTANCE = 3.0  # [m] at size_scale 1
+CAMERA_ELEVATION = -30.0  # [deg], looking down
+LOG_TOLERANCE = 1e-3  # [m] re-simulated vs logged positions (the log holds float32)
+
+
+class GLUnavailable(RuntimeError):
+    """No OpenGL context for offscreen rendering."""
+
+
+@dataclass(frozen=True)
+class Rollout:
+    times: np.ndarray  # (T + 1,) [s]: the reset, then the end of each high-level step
+    qpos: np.ndarray  # (T + 1, nq) full state at those times
+    goal: tuple[float, float, float]  # x, y [m], yaw [rad]
+
+
+def offscreen_renderer(model: mujoco.MjModel, height: int, width: int) -> mujoco.Renderer:
+    """A mujoco.Renderer, or GLUnavailable saying how to get one."""
+    try:
+        return mujoco.Renderer(model, height, width)
+    except Exception as err:  # each backend fails its own way (FatalError, AttributeError, ImportError)
+        backend = os.environ.get("MUJOCO_GL", "")
+        raise GLUnavailable(
+            f"no OpenGL context for offscreen rendering (MUJOCO_GL={backend!r}: {type(err).__name__}: {err}). "
+            "Set MUJOCO_GL=egl (GPU driver, or Debian's libegl1 + libegl-mesa0 on CPU) or MUJOCO_GL=osmesa "
+            "(Debian's libosmesa6) before MuJoCo is imported."
+        ) from err
+
+
+def _record_states(backend: PhysicsBackend) -> list[np.ndarray]:
+    """World 0's qpos now and after every backend step from now on.
+
+    PushingEnv resets a world inside the step that ends its episode, so the episode's
+    last state is only seen from the backend.
+    """
+    states = [backend.qpos[0].numpy().copy()]
+    step = backend.step
+
+    def recording_step() -> None:
+        step()
+        states.append(backend.qpos[0].numpy().copy())
+
+    backend.step = recording_step  # type: ignore[method-assign]
+    return states
+
+
+def resimulate(robot: str, row: ObjectVariant, prototypes: Mapping[str, Prototype], walker_path: str | Path,
+               policy_kind: str, policy_path: str | Path, cfg: Mapping) -> Rollout:
+    """Run `row`'s episode again exactly as evaluation did (`cfg`: the simulation, pushing,
+    walker and robot_scale slices evaluation received)."""
+    walker = torch.jit.load(str(walker_path), map_location="cpu").eval()
+    env = eval_env(robot, [row], prototypes, walker, cfg["simulation"], cfg["pushing"], cfg["walker"],
+                   cfg["robot_scale"]["size_scale"], threads=1)
+    policy = load_policy(policy_kind, policy_path, env.device)
+    states = _record_states(env.backend)
+    obs = env.get_observations()
+    with torch.inference_mode():
+        for _ in range(env.max_episode_length):
+            obs, _, dones, _ = env.step(policy(obs))
+            if dones[0]:
+                break
+    qpos = np.asarray(states[:: env.decimation])
+    return Rollout(np.arange(len(qpos)) * env.dt, qpos, (row.goal_x, row.goal_y, row.goal_yaw))
+
+
+def check_against_log(rollout: Rollout, poses: Mapping[str, np.ndarray], object_qpos: int) -> float:
+    """Largest robot or object position difference to the logged episode [m]; ValueError
+    if the episodes differ (the code or an input changed since the rollout was logged)."""
+    steps = len(poses["object"])
+    if len(rollout.qpos) != steps + 1:
+        raise ValueError(f"the re-simulated episode ran {len(rollout.qpos) - 1} steps, the logged one {steps}")
+    deviation = max(float(np.abs(rollout.qpos[1:, 0:3] - poses["robot"][:, :3]).max()),
+                    float(np.abs(rollout.qpos[1:, object_qpos : object_qpos + 3] - poses["object"][:, :3]).max()))
+    if deviation > LOG_TOLERANCE:
+        raise ValueError(f"the re-simulated episode departs from the logged one by {deviation:.3g} m")
+    return deviation
+
+
+def visual_model(robot: str, row: ObjectVariant, prototype: Prototype | None, colliders: str) -> mujoco.MjModel:
+    """The scene of `row` with visuals, its object coloured so that it stands out."""
+    spec = build_scene(robot, row, prototype, colliders=colliders, visual=True)
+    for geom in spec.body(OBJECT_BODY).geoms:
+        geom.rgba = OBJECT_RGBA
+    return spec.compile()
+
+
+def tracking_camera(lookat: np.ndarray, azimuth_deg: float, size_scale: float) -> mujoco.MjvCamera:
+    camera = mujoco.MjvCamera()
+    camera.type = mujoco.mjtCamera.mjCAMERA_FREE
+    camera.lookat[:] = lookat
+    camera.azimuth = azimuth_deg
+    camera.elevation = CAMERA_ELEVATION
+    camera.distance = CAMERA_DISTANCE * size_scale
+    return camera
+
+
+def render_frames(renderer: mujoco.Renderer, model: mujoco.MjModel, robot: str, rollout: Rollout,
+                  steps: Sequence[int], size_scale: float) -> np.ndarray:
+    """(len(steps), H, W, 3) images of the rollout at `steps`, the goal marker at the goal,
+    from a camera behind and above the object (as seen from the goal), following it."""
+    if model.nq != rollout.qpos.shape[1]:
+        raise ValueError(f"the scene has nq {model.nq}, the rollout {rollout.qpos.shape[1]}")
+    data = mujoco.MjData(model)
+    layout = scene_layout(model, get_robot(robot).base_body)
+    goal_x, goal_y, goal_yaw = rollout.goal
+    data.mocap_pos[layout.goal_mocap] = (goal_x, goal_y, 0.0)
+    data.mocap_quat[layout.goal_mocap] = (math.cos(goal_yaw / 2), 0.0, 0.0, math.sin(goal_yaw / 2))
+    q = layout.object_qpos
+    start = rollout.qpos[0, q : q + 2]
+    azimuth = math.degrees(math.atan2(goal_y - start[1], goal_x - start[0]))
+    frames = []
+    for step in steps:
+        data.qpos[:] = rollout.qpos[step]
+        mujoco.mj_forward(model, data)
+        renderer.update_scene(data, camera=tracking_camera(data.qpos[q : q + 3], azimuth, size_scale))
+        frames.append(renderer.render())
+    return np.stack(frames)
+
+
+def figure5(frames: np.ndarray, times: Sequence[float], columns: int = 3) -> Figure:
+    """The snapshots in a grid, each labelled with its time in the episode."""
+    rows = math.ceil(len(frames) / columns)
+    height, width = frames.shape[1:3]
+    with rc_context(STYLE):
+        fig = Figure(figsize=(7.16, 7.16 * rows * height / (columns * width) + 0.2 * rows), layout="constrained")
+        fig.get_layout_engine().set(w_pad=0.01, h_pad=0.01, wspace=0.01, hspace=0.01)
+        axes = fig.subplots(rows, columns, squeeze=False).ravel()
+        for ax in axes:
+            ax.set_axis_off()
+        for ax, frame, t in zip(axes, frames, times, strict=False):
+            ax.imshow(frame)
+            ax.set_title(f"t = {t:.1f} s", pad=2)
+    return fig
+
+
+def make_figure5(robot: str, policy_kind: str, walker_path: str | Path, policy_path: str | Path,
+                 table_path: str | Path, prototype_paths: Sequence[str | Path], mcap_dir: str | Path, cfg: Mapping,
+                 out_pdf: str | Path, out_png: str | Path, episode: int = 0) -> Figure:
+    """Figure 5 from logged episode `episode` (= row `episode` of the table) of one
+    unseen-suite evaluation; `cfg` as evaluation received it."""
+    row = read_variant_table(table_path)[episode]
+    prototypes = {f"{Path(p).parent.name}_{Path(p).stem}": load_prototype(p) for p in prototype_paths}
+    model = visual_model(robot, row, prototypes.get(row.prototype), cfg["simulation"]["colliders"])
+    with offscreen_renderer(model, *FRAME_SIZE) as renderer:
+        log.info("rendering with MUJOCO_GL=%r", os.environ.get("MUJOCO_GL", ""))
+        rollout = resimulate(robot, row, prototypes, walker_path, policy_kind, policy_path, cfg)
+        logged = read_poses(Path(mcap_dir) / f"episode_{episode}.mcap")
+        object_qpos = scene_layout(model, get_robot(robot).base_body).object_qpos
+        deviation = check_against_log(rollout, logged, object_qpos)
+        log.info("re-simulated %d steps of %s row %d; %.2g m from the log", len(rollout.qpos) - 1, table_path,
+                 episode, deviation)
+        steps = np.linspace(0, len(rollout.qpos) - 1, FRAMES).round().astype(int)
+        size_scale = cfg["robot_scale"]["size_scale"]
+        frames = render_frames(renderer, model, robot, rollout, steps, size_scale)
+    fig = figure5(frames, rollout.times[steps])
+    save(fig, out_pdf, out_png)
+    return fig
