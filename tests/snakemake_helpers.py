@@ -10,6 +10,7 @@ import yaml
 
 REPO = Path(__file__).resolve().parents[1]
 SNAKEFILE = REPO / "Snakefile"
+DIRECTORY_OUTPUTS = {"mcap"}  # outputs declared with directory()
 
 
 def snakemake(workdir: Path, *args: str, check: bool = True) -> subprocess.CompletedProcess:
@@ -42,9 +43,19 @@ def touch_all(workdir: Path, *targets: str) -> None:
     """Create every output of `targets` as an empty placeholder and mark it up to date."""
     for output in summary(workdir, *targets):
         path = workdir / output
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.touch()
+        if path.name in DIRECTORY_OUTPUTS:
+            path.mkdir(parents=True, exist_ok=True)
+        else:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.touch()
     snakemake(workdir, "--touch", "--forceall", *targets)
+    # --summary does not list benchmark files; a target's missing benchmark reruns it.
+    dry = snakemake(workdir, "-n", *targets).stdout
+    for line in dry.splitlines():
+        if "Missing output files:" in line:
+            for output in line.split("Missing output files:", 1)[1].split(","):
+                (workdir / output.strip()).parent.mkdir(parents=True, exist_ok=True)
+                (workdir / output.strip()).touch()
 
 
 def pending(workdir: Path, *targets: str) -> set[str]:

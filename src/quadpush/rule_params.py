@@ -8,6 +8,8 @@ edit elsewhere in config.yaml leaves the job alone.
 
 from __future__ import annotations
 
+import hashlib
+from functools import cache
 from pathlib import Path
 
 from quadpush.objects.families import PRIMITIVE_FAMILIES, UNSEEN_SUITE
@@ -111,3 +113,28 @@ def evaluation_params(config: dict, robot: str) -> dict:
         "robot_scale": config["objects"]["robot_scale"][robot],
         "mcap_episodes": config["evaluation"]["mcap_episodes"],
     }
+
+
+PACKAGE_ROOT = Path(__file__).resolve().parent
+# The package code each stage runs, beyond its own script (which Snakemake tracks itself).
+STAGE_CODE = {
+    "objects": ("objects",),
+    "walker": ("objects", "robots", "scene.py", "sim", "envs", "training"),
+    "walker_report": ("objects", "robots", "scene.py", "sim", "envs", "training", "evaluation/walker_report.py"),
+    "pushing": ("objects", "robots", "scene.py", "sim", "envs", "training"),
+    "evaluate": ("objects", "robots", "scene.py", "sim", "envs", "evaluation"),
+    "paper": ("paper", "evaluation/pushing_eval.py"),
+}
+
+
+@cache
+def source_hash(stage: str) -> str:
+    """SHA-256 over the package sources a stage runs, as a rule param: Snakemake tracks a
+    script's own file but not the modules it imports, so an edit there reruns the stage."""
+    digest = hashlib.sha256()
+    for part in STAGE_CODE[stage]:
+        path = PACKAGE_ROOT / part
+        for source in sorted(path.rglob("*.py")) if path.is_dir() else [path]:
+            digest.update(source.relative_to(PACKAGE_ROOT).as_posix().encode())
+            digest.update(source.read_bytes())
+    return digest.hexdigest()[:16]

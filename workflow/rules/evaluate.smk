@@ -14,6 +14,7 @@ rule evaluate:
         traces=f"{RESULTS}/eval/{{robot}}/{{policy}}/{{suite}}/{{family}}/traces.npz",
         mcap=directory(f"{RESULTS}/eval/{{robot}}/{{policy}}/{{suite}}/{{family}}/mcap"),
     params:
+        code=rule_params.source_hash("evaluate"),
         cfg=lambda wc: rule_params.evaluation_params(config, wc.robot),
     threads: workflow.cores
     log:

@@ -14,6 +14,7 @@ rule object_prototype:
     benchmark:
         f"{BENCH}/objects/prototypes/{{shape}}/{{k}}.tsv"
     params:
+        code=rule_params.source_hash("objects"),
         shape=lambda wc: rule_params.prototype_params(config, wc.shape),
         coacd=config["objects"]["coacd"],
     script:
@@ -33,6 +34,7 @@ rule variant_table:
     benchmark:
         f"{BENCH}/objects/{{robot}}/{{suite}}/{{family}}.tsv"
     params:
+        code=rule_params.source_hash("objects"),
         objects=lambda wc: rule_params.variant_params(
             config, wc.robot, wc.suite, wc.family
         ),

@@ -12,6 +12,7 @@ rule table3:
         tex="paper/table3.tex",
         csv="paper/table3.csv",
     params:
+        code=rule_params.source_hash("paper"),
         cells=[list(cell) for cell in evaluation_cells()],
         evaluation={k: config["evaluation"][k] for k in ("criteria",)},
         objects={k: config["objects"][k] for k in ("families", "robot_scale")},

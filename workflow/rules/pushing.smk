@@ -22,6 +22,7 @@ if TRAIN_PUSHING:
         wildcard_constraints:
             robot="|".join(TRAIN_PUSHING),
         params:
+            code=rule_params.source_hash("pushing"),
             cfg=lambda wc: rule_params.pushing_params(config, wc.robot),
         threads: workflow.cores
         resources:

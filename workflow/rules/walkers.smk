@@ -17,6 +17,7 @@ if TRAIN_WALKERS:
         wildcard_constraints:
             robot="|".join(TRAIN_WALKERS),
         params:
+            code=rule_params.source_hash("walker"),
             walker=lambda wc: rule_params.walker_params(config, wc.robot),
             simulation=config["simulation"],
         threads: workflow.cores
@@ -56,6 +57,7 @@ rule walker_report:
         json=f"{RESULTS}/walkers/{{robot}}/report.json",
         plot=f"{RESULTS}/walkers/{{robot}}/report.png",
     params:
+        code=rule_params.source_hash("walker_report"),
         walker=lambda wc: rule_params.walker_params(config, wc.robot),
         simulation=config["simulation"],
         report=config["walker"]["report"],

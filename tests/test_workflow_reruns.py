@@ -1,0 +1,67 @@
+"""Partial reruns on the real Snakefile: placeholder outputs marked up to date with
+--touch, then a config edit and a dry run list exactly the jobs that must rerun."""
+
+from __future__ import annotations
+
+import copy
+
+import pytest
+
+from snakemake_helpers import pending, read_repo_config, touch_all, write_config
+
+ROBOTS = ("go1", "anymal_c", "spot")
+PAPER = {"paper/table3.md", "paper/table3.tex", "paper/table3.csv", "results/archive/quadpush-artifacts.tar.gz"}
+
+
+@pytest.fixture(scope="module")
+def workdir(tmp_path_factory):
+    path = tmp_path_factory.mktemp("reruns")
+    write_config(path, read_repo_config())
+    touch_all(path, "archive")
+    assert pending(path, "archive") == set()
+    return path
+
+
+def _after_edit(workdir, change) -> set[str]:
+    config = copy.deepcopy(read_repo_config())
+    change(config)
+    write_config(workdir, config)
+    try:
+        return pending(workdir, "archive")
+    finally:
+        write_config(workdir, read_repo_config())
+
+
+def _paper_only(changed: set[str]) -> set[str]:
+    return {p for p in changed if p.startswith("paper/") or "/archive/" in p}
+
+
+def test_tolerance_edit_reruns_only_the_paper_stage(workdir):
+    changed = _after_edit(workdir, lambda c: c["evaluation"]["criteria"]["C1"].update(position=0.2))
+    assert changed == _paper_only(changed) and PAPER <= changed
+
+
+def test_walker_reward_edit_reruns_that_robot_and_downstream(workdir):
+    changed = _after_edit(workdir, lambda c: c["walker"]["robot_rewards"].update(go1={"torques": -0.05}))
+    upstream = changed - _paper_only(changed)
+    assert {"results/walkers/go1/policy.pt", "results/pushing/go1/teacher/policy.pt",
+            "results/pushing/go1/student/policy.pt", "results/eval/go1/teacher/id/cuboid/records.csv"} <= upstream
+    assert all("/go1/" in path for path in upstream)
+    assert PAPER <= changed
+
+
+def test_object_range_edit_reruns_the_affected_suites(workdir):
+    changed = _after_edit(workdir, lambda c: c["objects"]["families"]["cuboid"]["ood_physics"].update(mass=[0.4, 8.0]))
+    upstream = changed - _paper_only(changed)
+    assert upstream and all("ood_physics/cuboid" in path for path in upstream)
+    assert {f"results/objects/{r}/ood_physics/cuboid.csv" for r in ROBOTS} <= upstream
+    assert {f"results/eval/{r}/teacher/ood_physics/cuboid/records.csv" for r in ROBOTS} <= upstream
+    assert PAPER <= changed
+
+
+def test_package_code_is_tracked_per_stage():
+    from quadpush import rule_params
+
+    hashes = {rule_params.source_hash(stage) for stage in rule_params.STAGE_CODE}
+    assert len(hashes) == len(set(rule_params.STAGE_CODE.values()))  # one hash per distinct code set
+    assert all(len(h) == 16 for h in hashes)
