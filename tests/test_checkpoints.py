@@ -1,0 +1,44 @@
+"""Training resumes from its last checkpoint after a kill; corrupt checkpoints are named."""
+
+from __future__ import annotations
+
+import logging
+
+import pytest
+
+from quadpush.cli import apply_overrides
+from quadpush.config import load_config
+from quadpush.training.checkpoints import CheckpointError, checkpoints, latest_readable, read_checkpoint
+from quadpush.training.ppo_config import runner_config
+from quadpush.training.session import run_training
+from quadpush.training.walker import OBS_GROUPS, walker_env
+from snakemake_helpers import REPO
+
+SMALL = ["walker.train.num_envs=4", "walker.train.num_steps_per_env=4", "walker.train.save_interval=1",
+         "walker.train.hidden_dims=[16]"]
+
+
+def _train(log_dir, iterations):
+    config = apply_overrides(load_config(REPO / "config.yaml"), SMALL)
+    walker = config["walker"]
+    env = walker_env("go1", walker, config["simulation"], 4, 1, seed=0, device="cpu")
+    return run_training(env, runner_config(walker["train"], OBS_GROUPS), iterations, log_dir, "cpu")
+
+
+def test_resume_after_kill_continues_from_last_checkpoint(tmp_path):
+    _train(tmp_path, 2)  # a run killed after its iteration-1 checkpoint
+    assert [p.name for p in checkpoints(tmp_path)] == ["model_1.pt", "model_0.pt"]
+    runner = _train(tmp_path, 4)
+    assert runner.current_learning_iteration == 3
+    assert [p.name for p in checkpoints(tmp_path)][:2] == ["model_3.pt", "model_2.pt"]
+
+
+def test_corrupt_checkpoint_is_named_and_skipped(tmp_path, caplog):
+    _train(tmp_path, 2)
+    newest = checkpoints(tmp_path)[0]
+    newest.write_bytes(newest.read_bytes()[:100])
+    with pytest.raises(CheckpointError, match=newest.name):
+        read_checkpoint(newest)
+    with caplog.at_level(logging.ERROR, logger="quadpush"):
+        assert latest_readable(tmp_path).name == "model_0.pt"
+    assert newest.name in caplog.text
