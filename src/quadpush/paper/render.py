@@ -37,7 +37,9 @@ log = logging.getLogger(__name__)
 FRAMES = 6
 FRAME_SIZE = (480, 640)  # height, width [px]; at most the scene's offscreen buffer (720, 1280)
 OBJECT_RGBA = (0.85, 0.45, 0.15, 1.0)
-CAMERA_DISTANCE = 3.0  # [m] at size_scale 1
+ROBOT_RGBA = (0.30, 0.36, 0.45, 1.0)
+FLOOR_MATERIAL = "grid"  # quadpush.scene's floor; its reflections would read as extra objects
+CAMERA_DISTANCE = 2.4  # [m] at size_scale 1
 CAMERA_ELEVATION = -30.0  # [deg], looking down
 LOG_TOLERANCE = 1e-3  # [m] re-simulated vs logged positions (the log holds float32)
 
@@ -116,10 +118,21 @@ def check_against_log(rollout: Rollout, poses: Mapping[str, np.ndarray], object_
 
 
 def visual_model(robot: str, row: ObjectVariant, prototype: Prototype | None, colliders: str) -> mujoco.MjModel:
-    """The scene of `row` with visuals, its object coloured so that it stands out."""
+    """The scene of `row` with visuals (floor, goal marker), the object coloured, and the
+    robot drawn as its collision geometry: what touches the object, and the same on
+    every machine (the offline Menagerie copy's visual meshes are decimated, Go1's
+    beyond recognition)."""
     spec = build_scene(robot, row, prototype, colliders=colliders, visual=True)
     for geom in spec.body(OBJECT_BODY).geoms:
         geom.rgba = OBJECT_RGBA
+    for geom in spec.body(get_robot(robot).base_body).find_all(mujoco.mjtObj.mjOBJ_GEOM):
+        if geom.contype or geom.conaffinity:
+            geom.group, geom.material, geom.rgba = 0, "", ROBOT_RGBA
+        else:
+            spec.delete(geom)
+    spec.visual.headlight.diffuse = (0.35, 0.35, 0.35)
+    spec.visual.headlight.ambient = (0.25, 0.25, 0.25)
+    spec.material(FLOOR_MATERIAL).reflectance = 0.0
     return spec.compile()
 
 

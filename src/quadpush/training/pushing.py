@@ -15,6 +15,7 @@ from quadpush.robots.registry import get_robot
 from quadpush.scene import build_scene
 from quadpush.sim.factory import make_backend
 from quadpush.sim.object_params import batch_from_variants
+from quadpush.training.distributed import current_rank
 from quadpush.training.ppo_config import runner_config
 from quadpush.training.roa import export_student, export_teacher
 from quadpush.training.session import finish, run_training, torch_threads
@@ -74,7 +75,10 @@ def train_policy(robot: str, policy: str, walker_path: str | Path, cfg: dict, ou
     torch_threads(sim["backend"], threads)
     pushing = cfg["pushing"]
     iterations = pushing["train"]["iterations"] if policy == "teacher" else pushing["student"]["iterations"]
-    env = pushing_env(robot, walker_path, cfg, pushing["train"]["num_envs"], threads, sim["device"])
+    rank = current_rank()
+    seeded = {**cfg, "simulation": {**sim, "seed": rank.seed(sim["seed"])}}
+    env = pushing_env(robot, walker_path, seeded, rank.share(pushing["train"]["num_envs"]), threads,
+                      rank.device(sim["device"]))
     log.info("%s %s: %d envs on %s, %d iterations", robot, policy, env.num_envs, sim["backend"], iterations)
     out_dir = Path(out_dir)
     log_dir = out_dir / "train"

@@ -12,6 +12,8 @@ import torch
 from rsl_rl.env import VecEnv
 from rsl_rl.runners import OnPolicyRunner
 
+from quadpush.training.distributed import Runner, current_rank
+
 from quadpush.training.checkpoints import latest_readable, read_checkpoint
 from quadpush.training.metrics import write_metrics_csv
 
@@ -28,7 +30,7 @@ def run_training(env: VecEnv, train_cfg: dict, iterations: int, log_dir: str | P
     """
     log_dir = Path(log_dir)
     log_dir.mkdir(parents=True, exist_ok=True)
-    runner = OnPolicyRunner(env, train_cfg, log_dir=str(log_dir), device=device)
+    runner = Runner(env, train_cfg, log_dir=str(log_dir), device=device)
     start = 0
     resume = latest_readable(log_dir)
     if resume is None and init_from is not None:
@@ -55,7 +57,9 @@ def finish(runner: OnPolicyRunner, log_dir: str | Path, policy_out: str | Path, 
            metrics_out: str | Path, export: Callable[[torch.nn.Module, Path], None] | None = None) -> None:
     """Export the deterministic policy (TorchScript, normalizer inside; `export(actor, path)`
     when given, else rsl-rl's own export), copy the final checkpoint and write the
-    per-iteration metrics CSV."""
+    per-iteration metrics CSV. Only the main process of a distributed run writes."""
+    if not current_rank().is_main:
+        return
     policy_out = Path(policy_out)
     if export is None:
         runner.export_policy_to_jit(str(policy_out.parent), policy_out.name)

@@ -9,6 +9,7 @@ from quadpush.envs.locomotion import LocomotionEnv
 from quadpush.robots.registry import get_robot
 from quadpush.scene import build_scene
 from quadpush.sim.factory import make_backend
+from quadpush.training.distributed import current_rank
 from quadpush.training.ppo_config import runner_config
 from quadpush.training.session import finish, run_training, torch_threads
 
@@ -32,7 +33,9 @@ def train_walker(robot_name: str, walker_cfg: dict, sim_cfg: dict, out_dir: str 
     torch_threads(sim_cfg["backend"], threads)
     train = walker_cfg["train"]
     out_dir = Path(out_dir)
-    env = walker_env(robot_name, walker_cfg, sim_cfg, train["num_envs"], threads, sim_cfg["seed"], device)
+    rank = current_rank()
+    env = walker_env(robot_name, walker_cfg, sim_cfg, rank.share(train["num_envs"]), threads, rank.seed(sim_cfg["seed"]),
+                     rank.device(device))
     log.info("%s walker: %d envs on %s, %d iterations", robot_name, env.num_envs, sim_cfg["backend"], train["iterations"])
     log_dir = out_dir / "train"
     runner = run_training(env, runner_config(train, OBS_GROUPS), train["iterations"], log_dir, str(env.device))
