@@ -1,0 +1,1 @@
+"""Benchmark scripts that print their figures (python -m quadpush.benchmarks.<name>)."""
