@@ -20,6 +20,7 @@ include: "workflow/rules/walkers.smk"
 include: "workflow/rules/pushing.smk"
 include: "workflow/rules/evaluate.smk"
 include: "workflow/rules/paper.smk"
+include: "workflow/rules/figures.smk"
 include: "workflow/rules/archive.smk"
 
 
@@ -29,3 +30,4 @@ rule all:
         rules.objects.input,
         rules.walkers.input,
         rules.table3.output,
+        rules.figures.input,

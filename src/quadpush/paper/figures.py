@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import csv
 import math
+from itertools import cycle
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -114,7 +115,7 @@ def figure3(teacher: Mapping[str, str | Path], student: Mapping[str, str | Path]
                     markers |= _plot_curve(ax, *_curve(metrics, column, factor, offset), colors[robot], style)
         for ax, (_, title, ylabel, _) in zip(axes, CURVES, strict=True):
             ax.set(title=title, xlabel="training iteration", ylabel=ylabel)
-            ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+            ax.xaxis.set_major_locator(MaxNLocator(nbins=5, integer=True))
         marker = {"marker": "o", "markersize": 3} if markers else {}
         handles = [Line2D([], [], color=colors[r], label=display_name(r)) for r in teacher]
         handles.append(Line2D([], [], color="0.3", label="teacher", **marker))
@@ -158,7 +159,7 @@ def _box_group(ax: Axes, samples: Sequence[np.ndarray], centre: float, colors: S
     positions = centre + width * (np.arange(len(samples)) - (len(samples) - 1) / 2)
     parts = ax.boxplot([np.maximum(s, floor) for s in samples], positions=positions, widths=0.8 * width,
                        patch_artist=True, manage_ticks=False,
-                       medianprops={"color": "black", "linewidth": 1.0},
+                       medianprops={"color": "black", "linewidth": 1.0, "gid": "median"},  # gid: findable
                        flierprops={"marker": ".", "markersize": 2, "alpha": 0.5},
                        whiskerprops={"linewidth": 0.8}, capprops={"linewidth": 0.8})
     for box, color in zip(parts["boxes"], colors, strict=True):
@@ -182,7 +183,7 @@ def figure4(samples: Mapping[tuple[str, str, str], ErrorSample], criteria: Seque
                     present = [r for r in robots if (r, suite, family) in samples]
                     values = [getattr(samples[(r, suite, family)], field) for r in present]
                     _box_group(ax, values, i, [colors[r] for r in present], floor)
-                for c, dash in zip(criteria, CRITERION_DASHES, strict=False):
+                for c, dash in zip(criteria, cycle(CRITERION_DASHES)):
                     ax.axhline(_tolerance(c, field), color="0.25", linestyle=dash, linewidth=0.9, label=c.name)
                 ax.set_yscale("log")
                 ax.yaxis.set_major_formatter(StrMethodFormatter("{x:g}"))
@@ -195,7 +196,7 @@ def figure4(samples: Mapping[tuple[str, str, str], ErrorSample], criteria: Seque
         handles = [Patch(facecolor=colors[r], alpha=0.75, label=display_name(r)) for r in robots]
         handles += [Line2D([], [], color="0.25", linestyle=dash, linewidth=0.9,
                            label=f"{c.name} ({100 * c.position:g} cm, {c.yaw_deg:g}°)")
-                    for c, dash in zip(criteria, CRITERION_DASHES, strict=False)]
+                    for c, dash in zip(criteria, cycle(CRITERION_DASHES))]
         fig.legend(handles=handles, loc="outside upper center", ncol=len(handles), frameon=False, handlelength=2.2)
     return fig
 

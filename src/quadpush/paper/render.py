@@ -17,35 +17,49 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-import mujoco
-import numpy as np
-import torch
-from matplotlib import rc_context
-from matplotlib.figure import Figure
-
-from quadpush.evaluation.mcap_log import read_poses
-from quadpush.evaluation.pushing_eval import eval_env, load_policy
-from quadpush.objects.decompose import Prototype, load_prototype
-from quadpush.objects.variants import ObjectVariant, read_variant_table
-from quadpush.paper.figures import STYLE, save
-from quadpush.robots.registry import get_robot
-from quadpush.scene import GOAL_BODY, OBJECT_BODY, build_scene
-from quadpush.sim.backend import PhysicsBackend
-from quadpush.sim.layout import scene_layout
-
-log = logging.getLogger(__name__)
-FRAMES = 6
-FRAME_SIZE = (480, 640)  # height, width [px]; at most the scene's offscreen buffer (720, 1280)
-OBJECT_RGBA = (0.85, 0.45, 0.15, 1.0)
-ROBOT_RGBA = (0.30, 0.36, 0.45, 1.0)
-FLOOR_MATERIAL = "grid"  # quadpush.scene's floor; its reflections would read as extra objects
-CAMERA_DISTANCE = 2.4  # [m] at size_scale 1
-CAMERA_ELEVATION = -30.0  # [deg], looking down
-LOG_TOLERANCE = 1e-3  # [m] re-simulated vs logged positions (the log holds float32)
+GL_HINT = ("Set MUJOCO_GL=egl (a GPU driver, or Debian's libegl1, libegl-mesa0 and libgl1-mesa-dri on CPU) "
+           "or MUJOCO_GL=osmesa (Debian's libosmesa6) before MuJoCo is imported.")
 
 
 class GLUnavailable(RuntimeError):
-    """No OpenGL context for offscreen rendering."""
+    """No OpenGL for offscreen rendering."""
+
+    @classmethod
+    def because(cls, err: BaseException) -> GLUnavailable:
+        backend = os.environ.get("MUJOCO_GL", "")
+        return cls(f"no OpenGL for offscreen rendering (MUJOCO_GL={backend!r}: {type(err).__name__}: {err}). {GL_HINT}")
+
+
+try:
+    import mujoco
+except (AttributeError, ImportError, OSError) as err:  # PyOpenGL, when MUJOCO_GL's library is missing
+    raise GLUnavailable.because(err) from err
+
+import numpy as np  # noqa: E402
+import torch  # noqa: E402
+from matplotlib import rc_context  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+
+from quadpush.evaluation.mcap_log import read_poses  # noqa: E402
+from quadpush.evaluation.pushing_eval import eval_env, load_policy  # noqa: E402
+from quadpush.objects.decompose import Prototype, load_prototype  # noqa: E402
+from quadpush.objects.variants import ObjectVariant, read_variant_table  # noqa: E402
+from quadpush.paper.figures import STYLE, save  # noqa: E402
+from quadpush.robots.registry import get_robot  # noqa: E402
+from quadpush.scene import OBJECT_BODY, build_scene  # noqa: E402
+from quadpush.sim.backend import PhysicsBackend  # noqa: E402
+from quadpush.sim.layout import scene_layout  # noqa: E402
+
+log = logging.getLogger(__name__)
+FRAMES = 6
+COLUMNS = 3  # of the snapshot grid
+FRAME_SIZE = (480, 640)  # height, width [px]; at most the scene's offscreen buffer (720, 1280)
+OBJECT_RGBA = (0.85, 0.45, 0.15, 1.0)
+ROBOT_RGBA = (0.30, 0.36, 0.45, 1.0)
+FLOOR_MATERIAL = "grid"  # quadpush.scene's floor: matte here, its reflections read as extra objects
+CAMERA_DISTANCE = 2.6  # [m] at size_scale 1
+CAMERA_ELEVATION = -45.0  # [deg], looking down
+LOG_TOLERANCE = 1e-3  # [m] re-simulated vs logged positions (the log holds float32)
 
 
 @dataclass(frozen=True)
@@ -59,13 +73,8 @@ def offscreen_renderer(model: mujoco.MjModel, height: int, width: int) -> mujoco
     """A mujoco.Renderer, or GLUnavailable saying how to get one."""
     try:
         return mujoco.Renderer(model, height, width)
-    except Exception as err:  # each backend fails its own way (FatalError, AttributeError, ImportError)
-        backend = os.environ.get("MUJOCO_GL", "")
-        raise GLUnavailable(
-            f"no OpenGL context for offscreen rendering (MUJOCO_GL={backend!r}: {type(err).__name__}: {err}). "
-            "Set MUJOCO_GL=egl (GPU driver, or Debian's libegl1 + libegl-mesa0 on CPU) or MUJOCO_GL=osmesa "
-            "(Debian's libosmesa6) before MuJoCo is imported."
-        ) from err
+    except Exception as err:  # each backend fails its own way (FatalError, AttributeError, ...)
+        raise GLUnavailable.because(err) from err
 
 
 def _record_states(backend: PhysicsBackend) -> list[np.ndarray]:
@@ -130,9 +139,14 @@ def visual_model(robot: str, row: ObjectVariant, prototype: Prototype | None, co
             geom.group, geom.material, geom.rgba = 0, "", ROBOT_RGBA
         else:
             spec.delete(geom)
+    for light in spec.lights:  # the robots bring their own; one soft light looks the same for all
+        spec.delete(light)
+    spec.worldbody.add_light(pos=[0, 0, 6], dir=[0, 0, -1], cutoff=80.0, exponent=1.0, diffuse=[0.6] * 3,
+                             specular=[0.1] * 3, castshadow=True)
     spec.visual.headlight.diffuse = (0.35, 0.35, 0.35)
     spec.visual.headlight.ambient = (0.25, 0.25, 0.25)
-    spec.material(FLOOR_MATERIAL).reflectance = 0.0
+    floor = spec.material(FLOOR_MATERIAL)
+    floor.reflectance, floor.specular = 0.0, 0.05
     return spec.compile()
 
 
@@ -169,14 +183,14 @@ def render_frames(renderer: mujoco.Renderer, model: mujoco.MjModel, robot: str, 
     return np.stack(frames)
 
 
-def figure5(frames: np.ndarray, times: Sequence[float], columns: int = 3) -> Figure:
+def figure5(frames: np.ndarray, times: Sequence[float]) -> Figure:
     """The snapshots in a grid, each labelled with its time in the episode."""
-    rows = math.ceil(len(frames) / columns)
+    rows = math.ceil(len(frames) / COLUMNS)
     height, width = frames.shape[1:3]
     with rc_context(STYLE):
-        fig = Figure(figsize=(7.16, 7.16 * rows * height / (columns * width) + 0.2 * rows), layout="constrained")
+        fig = Figure(figsize=(7.16, 7.16 * rows * height / (COLUMNS * width) + 0.2 * rows), layout="constrained")
         fig.get_layout_engine().set(w_pad=0.01, h_pad=0.01, wspace=0.01, hspace=0.01)
-        axes = fig.subplots(rows, columns, squeeze=False).ravel()
+        axes = fig.subplots(rows, COLUMNS, squeeze=False).ravel()
         for ax in axes:
             ax.set_axis_off()
         for ax, frame, t in zip(axes, frames, times, strict=False):
@@ -187,20 +201,23 @@ def figure5(frames: np.ndarray, times: Sequence[float], columns: int = 3) -> Fig
 
 def make_figure5(robot: str, policy_kind: str, walker_path: str | Path, policy_path: str | Path,
                  table_path: str | Path, prototype_paths: Sequence[str | Path], mcap_dir: str | Path, cfg: Mapping,
-                 out_pdf: str | Path, out_png: str | Path, episode: int = 0) -> Figure:
-    """Figure 5 from logged episode `episode` (= row `episode` of the table) of one
-    unseen-suite evaluation; `cfg` as evaluation received it."""
-    row = read_variant_table(table_path)[episode]
+                 out_pdf: str | Path, out_png: str | Path) -> Figure:
+    """Figure 5 from the first logged episode (row 0 of the table) of one unseen-suite
+    evaluation; `cfg` as evaluation received it."""
+    log_path = Path(mcap_dir) / "episode_0.mcap"
+    if not log_path.is_file():
+        raise FileNotFoundError(f"{log_path}: no logged episode to render (evaluation.mcap_episodes is 0?)")
+    row = read_variant_table(table_path)[0]
     prototypes = {f"{Path(p).parent.name}_{Path(p).stem}": load_prototype(p) for p in prototype_paths}
     model = visual_model(robot, row, prototypes.get(row.prototype), cfg["simulation"]["colliders"])
     with offscreen_renderer(model, *FRAME_SIZE) as renderer:
         log.info("rendering with MUJOCO_GL=%r", os.environ.get("MUJOCO_GL", ""))
         rollout = resimulate(robot, row, prototypes, walker_path, policy_kind, policy_path, cfg)
-        logged = read_poses(Path(mcap_dir) / f"episode_{episode}.mcap")
+        logged = read_poses(log_path)
         object_qpos = scene_layout(model, get_robot(robot).base_body).object_qpos
         deviation = check_against_log(rollout, logged, object_qpos)
-        log.info("re-simulated %d steps of %s row %d; %.2g m from the log", len(rollout.qpos) - 1, table_path,
-                 episode, deviation)
+        log.info("re-simulated %d steps of %s row 0; %.2g m from the log", len(rollout.qpos) - 1, table_path,
+                 deviation)
         steps = np.linspace(0, len(rollout.qpos) - 1, FRAMES).round().astype(int)
         size_scale = cfg["robot_scale"]["size_scale"]
         frames = render_frames(renderer, model, robot, rollout, steps, size_scale)
