@@ -7,6 +7,7 @@ rule archive:
     """Pack the reviewer archive."""
     input:
         paper=rules.table3.output,
+        figures=rules.figures.input,
         policies=[f"{RESULTS}/walkers/{r}/{n}" for r in ROBOTS for n in POLICY_FILES]
         + [
             f"{RESULTS}/pushing/{r}/{p}/{n}"
@@ -20,13 +21,13 @@ rule archive:
         mcap=cell_files("mcap"),
     output:
         f"{RESULTS}/archive/quadpush-artifacts.tar.gz",
-    params:
-        config=config,
-        cells=[list(cell) for cell in evaluation_cells()],
-        logs=[f"{RESULTS}/walkers", f"{RESULTS}/pushing", LOGS],
     log:
         f"{LOGS}/archive.log",
     benchmark:
         f"{BENCH}/archive.tsv"
+    params:
+        config=config,
+        cells=[list(cell) for cell in evaluation_cells()],
+        logs=[f"{RESULTS}/walkers", f"{RESULTS}/pushing", LOGS],
     script:
         "../scripts/archive.py"

@@ -8,19 +8,21 @@ rule evaluate:
         walker=f"{RESULTS}/walkers/{{robot}}/policy.pt",
         policy=f"{RESULTS}/pushing/{{robot}}/{{policy}}/policy.pt",
         table=f"{RESULTS}/objects/{{robot}}/{{suite}}/{{family}}.csv",
-        prototypes=lambda wc: rule_params.table_prototypes(config, wc.suite, wc.family, RESULTS),
+        prototypes=lambda wc: rule_params.table_prototypes(
+            config, wc.suite, wc.family, RESULTS
+        ),
     output:
         records=f"{RESULTS}/eval/{{robot}}/{{policy}}/{{suite}}/{{family}}/records.csv",
         traces=f"{RESULTS}/eval/{{robot}}/{{policy}}/{{suite}}/{{family}}/traces.npz",
         mcap=directory(f"{RESULTS}/eval/{{robot}}/{{policy}}/{{suite}}/{{family}}/mcap"),
-    params:
-        code=rule_params.source_hash("evaluate"),
-        cfg=lambda wc: rule_params.evaluation_params(config, wc.robot),
-    threads: workflow.cores
     log:
         f"{LOGS}/eval/{{robot}}/{{policy}}/{{suite}}/{{family}}.log",
     benchmark:
         f"{BENCH}/eval/{{robot}}/{{policy}}/{{suite}}/{{family}}.tsv"
+    threads: workflow.cores
+    params:
+        code=rule_params.source_hash("evaluate"),
+        cfg=lambda wc: rule_params.evaluation_params(config, wc.robot),
     script:
         "../scripts/evaluate.py"
 

@@ -3,7 +3,9 @@
 # the first logged unseen-chair episode of the first configured robot and renders it
 # offscreen (MUJOCO_GL: egl unless set, or osmesa; the job fails saying so without one).
 
-FIGURE4_CELLS = [(r, s, f) for r in ROBOTS for s, f in suite_family_pairs() if s != UNSEEN_SUITE]
+FIGURE4_CELLS = [
+    (r, s, f) for r in ROBOTS for s, f in suite_family_pairs() if s != UNSEEN_SUITE
+]
 FIGURE5_ROBOT = ROBOTS[0]
 
 
@@ -19,12 +21,12 @@ rule figure3:
     output:
         pdf="paper/figure3.pdf",
         png="paper/figure3.png",
-    params:
-        robots=ROBOTS,
     log:
         f"{LOGS}/paper/figure3.log",
     benchmark:
         f"{BENCH}/paper/figure3.tsv"
+    params:
+        robots=ROBOTS,
     script:
         "../scripts/figure3.py"
 
@@ -32,17 +34,20 @@ rule figure3:
 rule figure4:
     """Final position and yaw error distributions per family and suite, per robot."""
     input:
-        records=[f"{RESULTS}/eval/{r}/teacher/{s}/{f}/records.csv" for r, s, f in FIGURE4_CELLS],
+        records=[
+            f"{RESULTS}/eval/{r}/teacher/{s}/{f}/records.csv"
+            for r, s, f in FIGURE4_CELLS
+        ],
     output:
         pdf="paper/figure4.pdf",
         png="paper/figure4.png",
-    params:
-        cells=[list(cell) for cell in FIGURE4_CELLS],
-        evaluation={k: config["evaluation"][k] for k in ("criteria",)},
     log:
         f"{LOGS}/paper/figure4.log",
     benchmark:
         f"{BENCH}/paper/figure4.tsv"
+    params:
+        cells=[list(cell) for cell in FIGURE4_CELLS],
+        evaluation={k: config["evaluation"][k] for k in ("criteria",)},
     script:
         "../scripts/figure4.py"
 
@@ -58,6 +63,10 @@ rule figure5:
     output:
         pdf="paper/figure5.pdf",
         png="paper/figure5.png",
+    log:
+        f"{LOGS}/paper/figure5.log",
+    benchmark:
+        f"{BENCH}/paper/figure5.tsv"
     params:
         robot=FIGURE5_ROBOT,
         cfg={
@@ -65,10 +74,6 @@ rule figure5:
             for k, v in rule_params.evaluation_params(config, FIGURE5_ROBOT).items()
             if k != "mcap_episodes"
         },
-    log:
-        f"{LOGS}/paper/figure5.log",
-    benchmark:
-        f"{BENCH}/paper/figure5.tsv"
     script:
         "../scripts/figure5.py"
 

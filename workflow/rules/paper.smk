@@ -11,14 +11,14 @@ rule table3:
         md="paper/table3.md",
         tex="paper/table3.tex",
         csv="paper/table3.csv",
+    log:
+        f"{LOGS}/paper/table3.log",
+    benchmark:
+        f"{BENCH}/paper/table3.tsv"
     params:
         code=rule_params.source_hash("paper"),
         cells=[list(cell) for cell in evaluation_cells()],
         evaluation={k: config["evaluation"][k] for k in ("criteria",)},
         objects={k: config["objects"][k] for k in ("families", "robot_scale")},
-    log:
-        f"{LOGS}/paper/table3.log",
-    benchmark:
-        f"{BENCH}/paper/table3.tsv"
     script:
         "../scripts/table3.py"

@@ -19,18 +19,18 @@ if TRAIN_PUSHING:
             ),
         output:
             [f"{RESULTS}/pushing/{{robot}}/{{policy}}/{name}" for name in POLICY_FILES],
-        wildcard_constraints:
-            robot="|".join(TRAIN_PUSHING),
-        params:
-            code=rule_params.source_hash("pushing"),
-            cfg=lambda wc: rule_params.pushing_params(config, wc.robot),
-        threads: workflow.cores
-        resources:
-            gpu=GPU_JOB,
         log:
             f"{LOGS}/pushing/{{robot}}_{{policy}}.log",
         benchmark:
             f"{BENCH}/pushing/{{robot}}_{{policy}}.tsv"
+        wildcard_constraints:
+            robot="|".join(TRAIN_PUSHING),
+        threads: workflow.cores
+        resources:
+            gpu=GPU_JOB,
+        params:
+            code=rule_params.source_hash("pushing"),
+            cfg=lambda wc: rule_params.pushing_params(config, wc.robot),
         script:
             "../scripts/train_pushing.py"
 
@@ -43,12 +43,12 @@ if SHIPPED_PUSHING:
             [f"{PRETRAINED}/{{robot}}/{{policy}}/{name}" for name in POLICY_FILES],
         output:
             [f"{RESULTS}/pushing/{{robot}}/{{policy}}/{name}" for name in POLICY_FILES],
-        wildcard_constraints:
-            robot="|".join(SHIPPED_PUSHING),
         log:
             f"{LOGS}/pushing/{{robot}}_{{policy}}.log",
         benchmark:
             f"{BENCH}/pushing/{{robot}}_{{policy}}.tsv"
+        wildcard_constraints:
+            robot="|".join(SHIPPED_PUSHING),
         shell:
             "for f in {input}; do cp $f {RESULTS}/pushing/{wildcards.robot}/{wildcards.policy}/; done > {log} 2>&1"
 

@@ -14,19 +14,19 @@ if TRAIN_WALKERS:
             policy=f"{RESULTS}/walkers/{{robot}}/policy.pt",
             checkpoint=f"{RESULTS}/walkers/{{robot}}/checkpoint.pt",
             metrics=f"{RESULTS}/walkers/{{robot}}/metrics.csv",
-        wildcard_constraints:
-            robot="|".join(TRAIN_WALKERS),
-        params:
-            code=rule_params.source_hash("walker"),
-            walker=lambda wc: rule_params.walker_params(config, wc.robot),
-            simulation=config["simulation"],
-        threads: workflow.cores
-        resources:
-            gpu=GPU_JOB,
         log:
             f"{LOGS}/walkers/{{robot}}.log",
         benchmark:
             f"{BENCH}/walkers/{{robot}}.tsv"
+        wildcard_constraints:
+            robot="|".join(TRAIN_WALKERS),
+        threads: workflow.cores
+        resources:
+            gpu=GPU_JOB,
+        params:
+            code=rule_params.source_hash("walker"),
+            walker=lambda wc: rule_params.walker_params(config, wc.robot),
+            simulation=config["simulation"],
         script:
             "../scripts/train_walker.py"
 
@@ -39,12 +39,12 @@ if SHIPPED_WALKERS:
             [f"{PRETRAINED}/{{robot}}/walker/{name}" for name in POLICY_FILES],
         output:
             [f"{RESULTS}/walkers/{{robot}}/{name}" for name in POLICY_FILES],
-        wildcard_constraints:
-            robot="|".join(SHIPPED_WALKERS),
         log:
             f"{LOGS}/walkers/{{robot}}.log",
         benchmark:
             f"{BENCH}/walkers/{{robot}}.tsv"
+        wildcard_constraints:
+            robot="|".join(SHIPPED_WALKERS),
         shell:
             "for f in {input}; do cp $f {RESULTS}/walkers/{wildcards.robot}/; done > {log} 2>&1"
 
@@ -56,18 +56,18 @@ rule walker_report:
     output:
         json=f"{RESULTS}/walkers/{{robot}}/report.json",
         plot=f"{RESULTS}/walkers/{{robot}}/report.png",
+    log:
+        f"{LOGS}/walkers/{{robot}}_report.log",
+    benchmark:
+        f"{BENCH}/walkers/{{robot}}_report.tsv"
+    threads: workflow.cores
+    resources:
+        gpu=GPU_JOB,
     params:
         code=rule_params.source_hash("walker_report"),
         walker=lambda wc: rule_params.walker_params(config, wc.robot),
         simulation=config["simulation"],
         report=config["walker"]["report"],
-    threads: workflow.cores
-    resources:
-        gpu=GPU_JOB,
-    log:
-        f"{LOGS}/walkers/{{robot}}_report.log",
-    benchmark:
-        f"{BENCH}/walkers/{{robot}}_report.tsv"
     script:
         "../scripts/walker_report.py"
 
