@@ -20,7 +20,9 @@ rule figure3:
         ),
     output:
         pdf="paper/figure3.pdf",
-        png="paper/figure3.png",
+        png=report(
+            "paper/figure3.png", caption="../report/figure3.rst", category="Figures"
+        ),
     log:
         f"{LOGS}/paper/figure3.log",
     benchmark:
@@ -40,7 +42,9 @@ rule figure4:
         ],
     output:
         pdf="paper/figure4.pdf",
-        png="paper/figure4.png",
+        png=report(
+            "paper/figure4.png", caption="../report/figure4.rst", category="Figures"
+        ),
     log:
         f"{LOGS}/paper/figure4.log",
     benchmark:
@@ -62,7 +66,9 @@ rule figure5:
         mcap=f"{RESULTS}/eval/{FIGURE5_ROBOT}/teacher/unseen/chair/mcap",
     output:
         pdf="paper/figure5.pdf",
-        png="paper/figure5.png",
+        png=report(
+            "paper/figure5.png", caption="../report/figure5.rst", category="Figures"
+        ),
     log:
         f"{LOGS}/paper/figure5.log",
     benchmark:

@@ -10,7 +10,9 @@ rule table3:
     output:
         md="paper/table3.md",
         tex="paper/table3.tex",
-        csv="paper/table3.csv",
+        csv=report(
+            "paper/table3.csv", caption="../report/table3.rst", category="Table III"
+        ),
     log:
         f"{LOGS}/paper/table3.log",
     benchmark:
