@@ -28,3 +28,19 @@ def suite_family_pairs():
     """(suite, family) of every variant table: primitive suites, then unseen shapes."""
     pairs = [(s, f) for f in PRIMITIVE_FAMILIES for s in PRIMITIVE_SUITES]
     return pairs + [(UNSEEN_SUITE, f) for f in UNSEEN_FAMILIES]
+
+
+def evaluation_cells():
+    """(robot, policy, suite, family) of every cell Table III and the figures read."""
+    return [
+        (robot, policy, suite, family)
+        for robot in ROBOTS
+        for policy in POLICIES
+        for suite, family in suite_family_pairs()
+    ]
+
+
+def cell_files(kind):
+    return [
+        f"{RESULTS}/eval/{r}/{p}/{s}/{f}/{kind}" for r, p, s, f in evaluation_cells()
+    ]

@@ -25,19 +25,3 @@ rule evaluate:
         cfg=lambda wc: rule_params.evaluation_params(config, wc.robot),
     script:
         "../scripts/evaluate.py"
-
-
-def evaluation_cells():
-    """(robot, policy, suite, family) of every cell Table III and the figures read."""
-    return [
-        (robot, policy, suite, family)
-        for robot in ROBOTS
-        for policy in POLICIES
-        for suite, family in suite_family_pairs()
-    ]
-
-
-def cell_files(kind):
-    return [
-        f"{RESULTS}/eval/{r}/{p}/{s}/{f}/{kind}" for r, p, s, f in evaluation_cells()
-    ]

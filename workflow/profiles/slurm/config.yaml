@@ -20,15 +20,20 @@ set-resources:
   walker:
     slurm_partition: "gpu"
     gpu: 1
+    cpus_per_task: 16
     runtime: 120
     mem_mb: 64000
   pushing_policy:
     slurm_partition: "gpu"
     gpu: 1
+    cpus_per_task: 16
     runtime: 240
     mem_mb: 64000
   walker_report:
     slurm_partition: "gpu"
     gpu: 1
+    cpus_per_task: 8
     runtime: 30
+  evaluate:
+    cpus_per_task: 8
 rerun-triggers: [mtime, params, input, code, software-env]

@@ -1,0 +1,38 @@
+"""Workflow profiles: the slurm and gpu profiles resolve to a valid DAG (dry run) with
+GPU training jobs mapped to a GPU resource and the Warp backend."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+
+from snakemake_helpers import REPO
+
+
+def _dry_run(profile: str) -> str:
+    cmd = [sys.executable, "-m", "snakemake", "--workflow-profile", f"workflow/profiles/{profile}", "-n", "--forceall", "table3"]
+    result = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True)
+    assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
+    return result.stdout
+
+
+def _job_resources(out: str, rule: str) -> list[str]:
+    blocks = out.split("\nrule ")
+    return [line for block in blocks if block.startswith(f"{rule}:") for line in block.splitlines()
+            if "resources:" in line]
+
+
+def test_slurm_profile_dry_run_maps_training_to_gpus():
+    out = _dry_run("slurm")
+    walker = _job_resources(out, "walker")
+    assert walker and all("slurm_partition=gpu" in r and "gpu=1" in r and "cpus_per_task=16" in r for r in walker)
+    assert all("gpu=1" not in r for r in _job_resources(out, "variant_table"))
+
+
+@pytest.mark.parametrize("profile", ["gpu", "default"])
+def test_local_profiles_dry_run(profile):
+    out = _dry_run(profile)
+    walker = _job_resources(out, "walker")
+    assert walker and all(("gpu=1" in r) == (profile == "gpu") for r in walker)
