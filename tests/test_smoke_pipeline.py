@@ -18,6 +18,7 @@ def _merge(base: dict, override: dict) -> dict:
 def test_smoke_pipeline_go1(tmp_path):
     config = _merge(read_repo_config(), yaml.safe_load((REPO / "workflow" / "smoke.yaml").read_text()))
     config["robots"] = ["go1"]
+    config["walker"]["retrain"] = ["go1"]  # train the walker at smoke scale, not the shipped one
     write_config(tmp_path, config)
     snakemake(tmp_path, "--cores", "2", "table3", "results/walkers/go1/report.json")
     for path in ("results/walkers/go1/policy.pt", "results/walkers/go1/report.png",

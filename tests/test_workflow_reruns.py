@@ -42,12 +42,19 @@ def test_tolerance_edit_reruns_only_the_paper_stage(workdir):
 
 
 def test_walker_reward_edit_reruns_that_robot_and_downstream(workdir):
-    changed = _after_edit(workdir, lambda c: c["walker"]["robot_rewards"].update(go1={"torques": -0.05}))
+    # anymal_c ships no walker, so its walker trains and the edit reaches it.
+    changed = _after_edit(workdir, lambda c: c["walker"]["robot_rewards"].update(anymal_c={"torques": -0.05}))
     upstream = changed - _paper_only(changed)
-    assert {"results/walkers/go1/policy.pt", "results/pushing/go1/teacher/policy.pt",
-            "results/pushing/go1/student/policy.pt", "results/eval/go1/teacher/id/cuboid/records.csv"} <= upstream
-    assert all("/go1/" in path for path in upstream)
+    assert {"results/walkers/anymal_c/policy.pt", "results/pushing/anymal_c/teacher/policy.pt",
+            "results/pushing/anymal_c/student/policy.pt", "results/eval/anymal_c/teacher/id/cuboid/records.csv"} <= upstream
+    assert all("/anymal_c/" in path for path in upstream)
     assert PAPER <= changed
+
+
+def test_reward_edit_of_a_robot_with_a_shipped_walker_keeps_it(workdir):
+    changed = _after_edit(workdir, lambda c: c["walker"]["robot_rewards"].update(go1={"torques": -0.05}))
+    # Only the tracking report (its environment computes rewards) is redone.
+    assert {p for p in changed if "/go1/" in p} == {"results/walkers/go1/report.json", "results/walkers/go1/report.png"}
 
 
 def test_object_range_edit_reruns_the_affected_suites(workdir):
@@ -65,3 +72,25 @@ def test_package_code_is_tracked_per_stage():
     hashes = {rule_params.source_hash(stage) for stage in rule_params.STAGE_CODE}
     assert len(hashes) == len(set(rule_params.STAGE_CODE.values()))  # one hash per distinct code set
     assert all(len(h) == 16 for h in hashes)
+
+
+def test_shipped_walker_is_used_unless_retrain_lists_the_robot(tmp_path):
+    from snakemake_helpers import summary
+
+    write_config(tmp_path, read_repo_config())
+    rules = _rules_of(tmp_path)
+    assert rules["results/walkers/go1/policy.pt"] == "walker_shipped"
+    assert rules["results/walkers/anymal_c/policy.pt"] == "walker"
+    config = read_repo_config()
+    config["walker"]["retrain"] = ["go1"]
+    write_config(tmp_path, config)
+    assert _rules_of(tmp_path)["results/walkers/go1/policy.pt"] == "walker"
+
+
+def _rules_of(workdir) -> dict[str, str]:
+    from snakemake_helpers import snakemake
+
+    out = snakemake(workdir, "--summary", "walkers").stdout
+    rows = [line.split("\t") for line in out.splitlines() if "\t" in line]
+    header = rows[0]
+    return {row[header.index("output_file")]: row[header.index("rule")] for row in rows[1:]}

@@ -7,7 +7,8 @@ LOGS = f"{RESULTS}/logs"
 BENCH = f"{RESULTS}/benchmarks"
 ROBOTS = config["robots"]
 UNSEEN_FAMILIES = rule_params.unseen_families(config)
-PRETRAINED = "assets/pretrained"
+# Shipped policies live in the repository, wherever the working directory is.
+PRETRAINED = f"{workflow.basedir}/assets/pretrained"
 # GPU rules hold one `gpu` resource when the backend is MuJoCo Warp (use --resources gpu=N).
 GPU_JOB = 1 if config["simulation"]["backend"] == "warp" else 0
 # What every trained policy stage writes (and what a shipped one holds).
