@@ -7,7 +7,7 @@ import copy
 
 import pytest
 
-from snakemake_helpers import pending, read_repo_config, touch_all, write_config
+from snakemake_helpers import pending, read_repo_config, snakemake, touch_all, write_config
 
 ROBOTS = ("go1", "anymal_c", "spot")
 PAPER = {"paper/table3.md", "paper/table3.tex", "paper/table3.csv", "results/archive/quadpush-artifacts.tar.gz"}
@@ -75,7 +75,6 @@ def test_package_code_is_tracked_per_stage():
 
 
 def test_shipped_walker_is_used_unless_retrain_lists_the_robot(tmp_path):
-    from snakemake_helpers import summary
 
     write_config(tmp_path, read_repo_config())
     rules = _rules_of(tmp_path)
@@ -88,8 +87,6 @@ def test_shipped_walker_is_used_unless_retrain_lists_the_robot(tmp_path):
 
 
 def _rules_of(workdir) -> dict[str, str]:
-    from snakemake_helpers import snakemake
-
     out = snakemake(workdir, "--summary", "walkers").stdout
     rows = [line.split("\t") for line in out.splitlines() if "\t" in line]
     header = rows[0]
