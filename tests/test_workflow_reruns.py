@@ -75,7 +75,6 @@ def test_package_code_is_tracked_per_stage():
 
 
 def test_shipped_walker_is_used_unless_retrain_lists_the_robot(tmp_path):
-
     write_config(tmp_path, read_repo_config())
     rules = _rules_of(tmp_path)
     assert rules["results/walkers/go1/policy.pt"] == "walker_shipped"
