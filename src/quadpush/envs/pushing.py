@@ -25,7 +25,7 @@ from quadpush.envs.walker_io import WalkerIO
 from quadpush.objects.variants import ObjectVariant
 from quadpush.robots.registry import RobotConfig
 from quadpush.sim.backend import PhysicsBackend
-from quadpush.sim.object_params import CYLINDER, ObjectBatch
+from quadpush.sim.object_params import CYLINDER, PRIVILEGED_DIM, ObjectBatch
 
 Walker = Callable[[torch.Tensor], torch.Tensor]
 ACTION_DIM = 3
@@ -77,7 +77,7 @@ class PushingEnv(VecEnv):
         self.dwell = torch.zeros(n, dtype=torch.long, device=self.device)
         self.prev_d_bg = torch.zeros(n, device=self.device)
         self.contact_distance = torch.zeros(n, device=self.device)
-        self.privileged = torch.zeros(n, objects_dim(pool), device=self.device)
+        self.privileged = torch.zeros(n, PRIVILEGED_DIM, device=self.device)
         self.episode_sums: dict[str, torch.Tensor] = {}
         self.reset_all()
 
@@ -223,8 +223,3 @@ class PushingEnv(VecEnv):
         for name, (pos, yaw) in terms.PAPER_CRITERIA.items():
             log[f"task/success_{name}"] = terms.within(self.geo, pos, math.radians(yaw))[dones].float().mean()
         return log
-
-
-def objects_dim(pool: EpisodePool) -> int:
-    return pool.objects.privileged().shape[-1]
-

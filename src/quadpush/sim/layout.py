@@ -30,10 +30,6 @@ class SceneLayout:
     foot_sensor_adr: tuple[int, ...]  # sensordata start of each foot's world position
 
     @property
-    def has_object(self) -> bool:
-        return self.object_body is not None
-
-    @property
     def has_primitive_pair(self) -> bool:
         return self.box_geom is not None
 
