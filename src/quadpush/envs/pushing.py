@@ -54,6 +54,8 @@ class PushingEnv(VecEnv):
     def __init__(self, backend: PhysicsBackend, robot: RobotConfig, walker: Walker, pool: EpisodePool,
                  cfg: dict, walker_cfg: dict, size_scale: float = 1.0, fixed_rows: bool = False,
                  seed: int = 0):
+        """`fixed_rows`: world i always resets to row i and every step's extras carry the
+        pre-reset state under "final" (evaluation); otherwise rows are drawn at random."""
         if fixed_rows and len(pool) != backend.num_worlds:
             raise ValueError(f"fixed_rows needs one row per world: {len(pool)} rows, {backend.num_worlds} worlds")
         self.backend, self.robot, self.walker, self.pool, self.cfg = backend, robot, walker, pool, cfg
@@ -173,7 +175,9 @@ class PushingEnv(VecEnv):
         )
         time_outs = self.episode_length_buf >= self.max_episode_length
         dones = terminated | time_outs
-        extras = {"time_outs": time_outs, "log": self._episode_log(dones), "final": self._final(dones)}
+        extras = {"time_outs": time_outs, "log": self._episode_log(dones)}
+        if self.fixed_rows:
+            extras["final"] = self._final(dones)
         done_ids = dones.nonzero().flatten()
         if len(done_ids):
             self._reset(done_ids)
