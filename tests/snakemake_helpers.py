@@ -61,3 +61,24 @@ def touch_all(workdir: Path, *targets: str) -> None:
 def pending(workdir: Path, *targets: str) -> set[str]:
     """Outputs a run of `targets` would (re)create now."""
     return {f for f, plan in summary(workdir, *targets).items() if plan != "no update"}
+
+
+def up_to_date_workdir(workdir: Path, target: str) -> Path:
+    """A working directory with the repo's config and every output of `target` in place."""
+    write_config(workdir, read_repo_config())
+    touch_all(workdir, target)
+    assert pending(workdir, target) == set()
+    return workdir
+
+
+def pending_after_edit(workdir: Path, target: str, change) -> set[str]:
+    """Outputs of `target` to rerun after `change(config)`; the repo config is restored after."""
+    import copy
+
+    config = copy.deepcopy(read_repo_config())
+    change(config)
+    write_config(workdir, config)
+    try:
+        return pending(workdir, target)
+    finally:
+        write_config(workdir, read_repo_config())

@@ -2,26 +2,19 @@
 
 from __future__ import annotations
 
-import copy
 
 import pytest
 
-from snakemake_helpers import pending, read_repo_config, snakemake, touch_all, write_config
+from snakemake_helpers import pending_after_edit, read_repo_config, snakemake, up_to_date_workdir, write_config
 
 
 @pytest.fixture()
 def workdir(tmp_path):
-    write_config(tmp_path, read_repo_config())
-    touch_all(tmp_path, "objects")
-    assert pending(tmp_path, "objects") == set()
-    return tmp_path
+    return up_to_date_workdir(tmp_path, "objects")
 
 
 def _edit(workdir, change) -> set[str]:
-    config = copy.deepcopy(read_repo_config())
-    change(config)
-    write_config(workdir, config)
-    return pending(workdir, "objects")
+    return pending_after_edit(workdir, "objects", change)
 
 
 def test_id_range_edit_reruns_that_familys_tables_only(workdir):

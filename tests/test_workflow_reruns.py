@@ -3,11 +3,10 @@
 
 from __future__ import annotations
 
-import copy
 
 import pytest
 
-from snakemake_helpers import pending, read_repo_config, snakemake, touch_all, write_config
+from snakemake_helpers import pending_after_edit, read_repo_config, snakemake, up_to_date_workdir, write_config
 
 ROBOTS = ("go1", "anymal_c", "spot")
 PAPER = {"paper/table3.md", "paper/table3.tex", "paper/table3.csv", "results/archive/quadpush-artifacts.tar.gz"}
@@ -15,21 +14,11 @@ PAPER = {"paper/table3.md", "paper/table3.tex", "paper/table3.csv", "results/arc
 
 @pytest.fixture(scope="module")
 def workdir(tmp_path_factory):
-    path = tmp_path_factory.mktemp("reruns")
-    write_config(path, read_repo_config())
-    touch_all(path, "archive")
-    assert pending(path, "archive") == set()
-    return path
+    return up_to_date_workdir(tmp_path_factory.mktemp("reruns"), "archive")
 
 
 def _after_edit(workdir, change) -> set[str]:
-    config = copy.deepcopy(read_repo_config())
-    change(config)
-    write_config(workdir, config)
-    try:
-        return pending(workdir, "archive")
-    finally:
-        write_config(workdir, read_repo_config())
+    return pending_after_edit(workdir, "archive", change)
 
 
 def _paper_only(changed: set[str]) -> set[str]:

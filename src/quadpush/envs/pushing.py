@@ -127,7 +127,7 @@ class PushingEnv(VecEnv):
         pool, objects = self.pool, self.pool.objects
         self.row[ids] = rows
         if self.backend.layout.has_primitive_pair:
-            self.backend.set_objects(ids.cpu(), objects.select(rows).to("cpu", torch.float64))
+            self.backend.set_objects(ids, objects.select(rows))
         place_object(self.backend, ids, torch.zeros(len(ids), 2, device=self.device), pool.object_yaw[rows],
                      objects.rest_z[rows])
         place_robot(self.backend, ids, self.robot, pool.robot_xy[rows], pool.robot_yaw[rows])

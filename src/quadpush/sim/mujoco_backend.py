@@ -102,9 +102,10 @@ class MujocoBackend:
         layout = self.layout
         if not layout.has_primitive_pair:
             raise ValueError("set_objects needs a primitive-pair scene; mesh worlds carry their object")
+        objects = objects.to("cpu", torch.float64)
         geoms = pair_geom_fields(objects)
         body, box, cyl = layout.object_body, layout.box_geom, layout.cylinder_geom
-        for row, world in enumerate(world_ids.tolist()):
+        for row, world in enumerate(world_ids.cpu().tolist()):
             model = self.models[world]
             model.body_mass[body] = float(objects.mass[row])
             model.body_ipos[body] = objects.com[row].numpy()

@@ -139,7 +139,7 @@ class WarpBackend:
         if not layout.has_primitive_pair:
             raise ValueError("set_objects needs a primitive-pair scene; mesh worlds carry their object")
         ids = world_ids.to(self.device)
-        objects = objects.to(self.device)
+        objects = objects.to(self.device)  # float32, as MuJoCo Warp's fields
         geoms = pair_geom_fields(objects)
         body, box, cyl = layout.object_body, layout.box_geom, layout.cylinder_geom
         f = self._fields
