@@ -3,9 +3,13 @@
     quadpush train-walker go1 --out results/walkers/go1 --set simulation.backend=warp \\
         --set simulation.device=cuda:0 --set walker.train.num_envs=4096
     quadpush walker-report go1 --policy results/walkers/go1/policy.pt --out results/walkers/go1
+    quadpush train-policy go1 teacher --walker results/walkers/go1/policy.pt --out results/pushing/go1/teacher
+    quadpush train-policy go1 student --walker results/walkers/go1/policy.pt \\
+        --teacher-checkpoint results/pushing/go1/teacher/checkpoint.pt --out results/pushing/go1/student
 
 `--set key=value` overrides any config key (YAML value syntax); the result is validated
-like config.yaml itself.
+like config.yaml itself. `--max-minutes` stops training, checkpointed and exported, before
+the next chunk of `save_interval` iterations would end past it; the same command resumes.
 """
 
 from __future__ import annotations
@@ -45,10 +49,18 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--config", default="config.yaml")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     parser.add_argument("--threads", type=int, default=1)
+    parser.add_argument("--max-minutes", type=float, default=None,
+                        help="wall-clock budget of a training command (resume by rerunning it)")
     sub = parser.add_subparsers(dest="command", required=True)
     walker = sub.add_parser("train-walker", help="train (or resume) a robot's walker")
     walker.add_argument("robot")
     walker.add_argument("--out", required=True, type=Path)
+    policy = sub.add_parser("train-policy", help="train (or resume) a robot's ROA teacher or its student")
+    policy.add_argument("robot")
+    policy.add_argument("policy", choices=["teacher", "student"])
+    policy.add_argument("--walker", required=True, type=Path, help="the frozen walker's policy.pt")
+    policy.add_argument("--teacher-checkpoint", type=Path, help="the teacher's checkpoint.pt (student only)")
+    policy.add_argument("--out", required=True, type=Path)
     report = sub.add_parser("walker-report", help="tracking report of a trained walker")
     report.add_argument("robot")
     report.add_argument("--policy", required=True, type=Path)
@@ -58,8 +70,11 @@ def main(argv: list[str] | None = None) -> None:
     args = parser.parse_args(argv)
     if args.command == "verify":
         raise SystemExit(_verify(args.archive))
+    if args.command == "train-policy" and (args.policy == "student") != (args.teacher_checkpoint is not None):
+        parser.error("--teacher-checkpoint is required for the student and only for it")
     config = apply_overrides(load_config(args.config), args.set)
     sim = config["simulation"]
+    budget_s = None if args.max_minutes is None else 60.0 * args.max_minutes
     args.out.mkdir(parents=True, exist_ok=True)
     with job_logging(args.out / f"{args.command}.log"):
         logging.getLogger("quadpush").info("command: %s", " ".join(sys.argv))
@@ -67,7 +82,12 @@ def main(argv: list[str] | None = None) -> None:
             from quadpush.training.walker import train_walker
 
             train_walker(args.robot, rule_params.walker_params(config, args.robot), sim, args.out,
-                         threads=args.threads, device=sim["device"])
+                         threads=args.threads, device=sim["device"], time_budget_s=budget_s)
+        elif args.command == "train-policy":
+            from quadpush.training.pushing import train_policy
+
+            train_policy(args.robot, args.policy, args.walker, rule_params.pushing_params(config, args.robot), args.out,
+                         teacher_checkpoint=args.teacher_checkpoint, threads=args.threads, time_budget_s=budget_s)
         else:
             from quadpush.evaluation.walker_report import tracking_report, write_report
 

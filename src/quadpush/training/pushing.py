@@ -68,9 +68,11 @@ def roa_runner_config(pushing_cfg: dict, student_only: bool) -> dict:
 
 
 def train_policy(robot: str, policy: str, walker_path: str | Path, cfg: dict, out_dir: str | Path,
-                 teacher_checkpoint: str | Path | None = None, threads: int = 1) -> None:
+                 teacher_checkpoint: str | Path | None = None, threads: int = 1,
+                 time_budget_s: float | None = None) -> None:
     """`policy` "teacher": ROA training; "student": adaptation from `teacher_checkpoint`.
-    Writes policy.pt (TorchScript), checkpoint.pt and metrics.csv into `out_dir`."""
+    Writes policy.pt (TorchScript), checkpoint.pt and metrics.csv into `out_dir`; with
+    `time_budget_s` training may stop early (see `run_training`)."""
     sim = cfg["simulation"]
     torch_threads(sim["backend"], threads)
     pushing = cfg["pushing"]
@@ -83,7 +85,7 @@ def train_policy(robot: str, policy: str, walker_path: str | Path, cfg: dict, ou
     out_dir = Path(out_dir)
     log_dir = out_dir / "train"
     runner = run_training(env, roa_runner_config(pushing, student_only=policy == "student"), iterations, log_dir,
-                          str(env.device), init_from=teacher_checkpoint)
+                          str(env.device), init_from=teacher_checkpoint, time_budget_s=time_budget_s)
     if iterations == 0 and not any(log_dir.glob("model_*.pt")):
         runner.save(str(log_dir / "model_0.pt"))  # the student is the teacher run's own student encoder
     export = export_teacher if policy == "teacher" else export_student

@@ -28,8 +28,10 @@ def walker_env(robot_name: str, walker_cfg: dict, sim_cfg: dict, num_envs: int, 
 
 
 def train_walker(robot_name: str, walker_cfg: dict, sim_cfg: dict, out_dir: str | Path, threads: int = 1,
-                 device: str = "cpu") -> None:
-    """Train (or resume) the walker of `robot_name`; write policy.pt, checkpoint.pt, metrics.csv."""
+                 device: str = "cpu", time_budget_s: float | None = None) -> None:
+    """Train (or resume) the walker of `robot_name`; write policy.pt, checkpoint.pt, metrics.csv.
+    With `time_budget_s` training may stop early (see `run_training`); the export is of the
+    last checkpoint either way."""
     torch_threads(sim_cfg["backend"], threads)
     train = walker_cfg["train"]
     out_dir = Path(out_dir)
@@ -38,5 +40,6 @@ def train_walker(robot_name: str, walker_cfg: dict, sim_cfg: dict, out_dir: str 
                      rank.device(device))
     log.info("%s walker: %d envs on %s, %d iterations", robot_name, env.num_envs, sim_cfg["backend"], train["iterations"])
     log_dir = out_dir / "train"
-    runner = run_training(env, runner_config(train, OBS_GROUPS), train["iterations"], log_dir, str(env.device))
+    runner = run_training(env, runner_config(train, OBS_GROUPS), train["iterations"], log_dir, str(env.device),
+                          time_budget_s=time_budget_s)
     finish(runner, log_dir, out_dir / "policy.pt", out_dir / "checkpoint.pt", out_dir / "metrics.csv")
