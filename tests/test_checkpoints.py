@@ -42,3 +42,16 @@ def test_corrupt_checkpoint_is_named_and_skipped(tmp_path, caplog):
     with caplog.at_level(logging.ERROR, logger="quadpush"):
         assert latest_readable(tmp_path).name == "model_0.pt"
     assert newest.name in caplog.text
+
+
+def test_time_budget_stops_at_a_chunk_boundary_and_resume_goes_on(tmp_path):
+    config = apply_overrides(load_config(REPO / "config.yaml"), SMALL + ["walker.train.save_interval=2"])
+    walker = config["walker"]
+    env = walker_env("go1", walker, config["simulation"], 4, 1, seed=0, device="cpu")
+    cfg = runner_config(walker["train"], OBS_GROUPS)
+    runner = run_training(env, cfg, 10, tmp_path, "cpu", time_budget_s=1e-6)
+    assert runner.current_learning_iteration == 1  # one chunk of save_interval iterations, then out of time
+    assert checkpoints(tmp_path)[0].name == "model_1.pt"
+    runner = run_training(env, cfg, 4, tmp_path, "cpu", time_budget_s=3600.0)
+    assert runner.current_learning_iteration == 3
+    assert checkpoints(tmp_path)[0].name == "model_3.pt"

@@ -54,10 +54,11 @@ def run_training(env: VecEnv, train_cfg: dict, iterations: int, log_dir: str | P
     first = True
     while remaining > 0:
         steps = min(chunk, remaining)
+        if not first:
+            runner.current_learning_iteration += 1  # learn() leaves it at its last iteration
         runner.learn(steps, init_at_random_ep_len=resume is None and first)
         first = False
         remaining -= steps
-        runner.current_learning_iteration += 1  # learn() leaves it at its last iteration
         elapsed = time.perf_counter() - began
         done = iterations - start - remaining
         if remaining > 0 and _out_of_time(elapsed, elapsed / done * min(chunk, remaining), time_budget_s):
