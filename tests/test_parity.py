@@ -1,4 +1,5 @@
-"""MuJoCo C (MujocoBackend) and MuJoCo Warp (WarpBackend on Warp's CPU device) agree.
+"""MuJoCo C (MujocoBackend) and MuJoCo Warp (WarpBackend on Warp's CPU device) agree,
+and MujocoBackend's sparse Jacobian (a speed choice) gives what the dense one gives.
 
 A Go1 starts standing 0.45 m behind its object and trots into it open loop, in a batch
 of a box world and a cylinder world; both backends get the same state and controls.
@@ -43,6 +44,10 @@ DIAGONAL_PHASE = torch.tensor([0.0, math.pi, math.pi, 0.0])  # FR, FL, RR, RL: t
 # the difference. Its tolerance is cm level, still small beside the 24 cm the cylinder moves.
 TOLERANCE = {"box": (3e-5, 3e-5, 1e-4), "cylinder": (0.04, 0.04, 0.1)}
 WORLDS = {"box": 0, "cylinder": 1}
+# Max |sparse - dense| of MuJoCo C's qpos over the 100 steps: measured 1e-13 in the box
+# world and 2.3e-6 in the cylinder world (1e-11 over the first 50 steps, then its rocking
+# grows the rounding difference); about 40x that here.
+SPARSE_TOLERANCE = 1e-4
 
 
 def _trot_targets(step: int) -> torch.Tensor:
@@ -69,13 +74,27 @@ def _start(backend: PhysicsBackend, objects: ObjectBatch) -> None:
     backend.reset_worlds(worlds)
 
 
+def _push(backend: PhysicsBackend, objects: ObjectBatch) -> torch.Tensor:
+    """(STEPS + 1, 2, nq) qpos, float64, of the trot into both objects."""
+    _start(backend, objects)
+    states = [backend.qpos.double().clone()]
+    for step in range(STEPS):
+        backend.ctrl[:] = _trot_targets(step)
+        backend.step()
+        states.append(backend.qpos.double().clone())
+    return torch.stack(states)
+
+
+def _scene() -> tuple[mujoco.MjModel, ObjectBatch]:
+    box = sample_variant_table(OBJECTS, "go1", "id", "cuboid", 8, 0)[0]
+    cylinder = sample_variant_table(OBJECTS, "go1", "id", "cylinder", 8, 0)[0]
+    return build_scene("go1", box, visual=False).compile(), batch_from_variants([box, cylinder])
+
+
 @pytest.fixture(scope="module")
 def trajectories() -> dict[str, torch.Tensor]:
     """(STEPS + 1, 2, nq) qpos of each backend, float64."""
-    box = sample_variant_table(OBJECTS, "go1", "id", "cuboid", 8, 0)[0]
-    cylinder = sample_variant_table(OBJECTS, "go1", "id", "cylinder", 8, 0)[0]
-    objects = batch_from_variants([box, cylinder])
-    model = build_scene("go1", box, visual=False).compile()
+    model, objects = _scene()
     # MujocoBackend.set_objects leaves bvh_aabb as compiled, and MuJoCo C's midphase culls
     # against it: the cylinder collider, compiled as a 1 mm point, would never touch
     # anything. MuJoCo Warp has no midphase (and rejects the flag).
@@ -85,16 +104,7 @@ def trajectories() -> dict[str, torch.Tensor]:
         "mujoco": MujocoBackend([c_model, copy.copy(c_model)], GO1.base_body, SUBSTEPS),
         "warp": WarpBackend(model, 2, GO1.base_body, SUBSTEPS, device="cpu"),
     }
-    states = {name: [] for name in backends}
-    for name, backend in backends.items():
-        _start(backend, objects)
-        states[name].append(backend.qpos.double().clone())
-    for step in range(STEPS):
-        for name, backend in backends.items():
-            backend.ctrl[:] = _trot_targets(step)
-            backend.step()
-            states[name].append(backend.qpos.double().clone())
-    return {name: torch.stack(qpos) for name, qpos in states.items()}
+    return {name: _push(backend, objects) for name, backend in backends.items()}
 
 
 def test_robot_pushes_both_objects(trajectories):
@@ -115,3 +125,14 @@ def test_trajectories_agree(trajectories, kind):
     )
     for quantity, measured, tolerance in zip(("base", "object", "joints"), deviation, TOLERANCE[kind], strict=True):
         assert measured < tolerance, f"{kind} world {quantity}: max deviation {measured:.2e} >= {tolerance:.0e}"
+
+
+def test_sparse_jacobian_reproduces_dense():
+    model, objects = _scene()
+    sparse = MujocoBackend([copy.copy(model), copy.copy(model)], GO1.base_body, SUBSTEPS)
+    dense = MujocoBackend([copy.copy(model), copy.copy(model)], GO1.base_body, SUBSTEPS)
+    assert all(m.opt.jacobian == mujoco.mjtJacobian.mjJAC_SPARSE for m in sparse.models)
+    for m in dense.models:
+        m.opt.jacobian = mujoco.mjtJacobian.mjJAC_DENSE
+    deviation = (_push(sparse, objects) - _push(dense, objects)).abs().max().item()
+    assert deviation < SPARSE_TOLERANCE, f"sparse and dense MuJoCo C differ by {deviation:.2e}"

@@ -34,6 +34,13 @@ class MujocoBackend:
         if not models:
             raise ValueError("MujocoBackend needs at least one model")
         self.models = list(models)
+        for model in self.models:
+            # The Newton solve is most of a step. On MuJoCo's dense path (its automatic choice
+            # below nv 60) most of the solve goes into rank-one updates that add the elliptic
+            # contact cones to the Hessian factor; the sparse path steps these 24-dof scenes
+            # 1.4x faster, with the same solve up to rounding (tests/test_parity.py).
+            # MuJoCo Warp keeps its own choice.
+            model.opt.jacobian = mujoco.mjtJacobian.mjJAC_SPARSE
         self.layout: SceneLayout = scene_layout(self.models[0], base_body)
         self.num_worlds = len(self.models)
         self.substeps = substeps
