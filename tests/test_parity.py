@@ -136,3 +136,21 @@ def test_sparse_jacobian_reproduces_dense():
         m.opt.jacobian = mujoco.mjtJacobian.mjJAC_DENSE
     deviation = (_push(sparse, objects) - _push(dense, objects)).abs().max().item()
     assert deviation < SPARSE_TOLERANCE, f"sparse and dense MuJoCo C differ by {deviation:.2e}"
+
+
+def test_freezing_a_world_leaves_the_others_bit_identical():
+    model, objects = _scene()
+    reference = MujocoBackend([copy.copy(model), copy.copy(model)], GO1.base_body, SUBSTEPS, threads=2)
+    frozen = MujocoBackend([copy.copy(model), copy.copy(model)], GO1.base_body, SUBSTEPS, threads=2)
+    for backend in (reference, frozen):
+        _start(backend, objects)
+    for step in range(20):
+        if step == 10:
+            frozen.freeze(torch.tensor([1]))
+            held = frozen.qpos[1].clone()
+        for backend in (reference, frozen):
+            backend.ctrl[:] = _trot_targets(step)
+            backend.step()
+    assert torch.equal(frozen.qpos[0], reference.qpos[0])
+    assert torch.equal(frozen.qpos[1], held)
+    assert not torch.equal(reference.qpos[1], held)

@@ -3,7 +3,8 @@
 Per-world models let every world hold its own object, including decomposed meshes of
 different shapes. `mujoco.rollout` needs one size signature per call, so worlds are
 grouped by signature. Each step() starts the solver without warmstart (rollout does not
-return it); results depend only on the seed, not on the thread count.
+return it); results depend only on the seed, not on the thread count, nor on which other
+worlds are stepped (`freeze`).
 """
 
 from __future__ import annotations
@@ -62,6 +63,8 @@ class MujocoBackend:
         self._datas = [mujoco.MjData(first) for _ in range(self._threads)]
         self._pool = rollout.Rollout(nthread=self._threads if self._threads > 1 else 0)
         self._groups = self._group_by_signature()
+        self._group_datas = [[mujoco.MjData(self.models[ids[0]]) for _ in range(self._threads)] for ids in self._groups]
+        self._frozen = np.zeros(n, dtype=bool)
         if self.layout.has_primitive_pair:
             # set_objects resizes colliders but not the compiled per-body BVH that MuJoCo C's
             # midphase culls against, which would hide a grown collider: skip the midphase.
@@ -84,22 +87,28 @@ class MujocoBackend:
 
     def step(self) -> None:
         self._control[:, 1:] = self._control[:, :1]
-        if len(self._groups) == 1:
+        if len(self._groups) == 1 and not self._frozen.any():
             self._pool.rollout(
                 self.models, self._datas, self._state, self._control, control_spec=CONTROL_SPEC,
                 nstep=self.substeps, state=self._out_state, sensordata=self._out_sensor, skip_checks=True,
             )
-        else:
-            for ids in self._groups:
-                models = [self.models[i] for i in ids]
-                datas = [mujoco.MjData(models[0]) for _ in range(self._threads)]
-                state, sensor = self._pool.rollout(
-                    models, datas, self._state[ids], self._control[ids], control_spec=CONTROL_SPEC,
-                    nstep=self.substeps,
-                )
-                self._out_state[ids], self._out_sensor[ids] = state, sensor
-        self._state[:] = self._out_state[:, -1]
-        self._sensordata[:] = self._out_sensor[:, -1]
+            self._state[:] = self._out_state[:, -1]
+            self._sensordata[:] = self._out_sensor[:, -1]
+            return
+        for ids, datas in zip(self._groups, self._group_datas):
+            ids = ids[~self._frozen[ids]]
+            if not len(ids):
+                continue
+            state, sensor = self._pool.rollout(
+                [self.models[i] for i in ids], datas, self._state[ids], self._control[ids],
+                control_spec=CONTROL_SPEC, nstep=self.substeps,
+            )
+            self._state[ids], self._sensordata[ids] = state[:, -1], sensor[:, -1]
+
+    def freeze(self, world_ids: torch.Tensor) -> None:
+        """Stop stepping these worlds; their state stays as it is. Evaluation freezes a world
+        once its one episode has ended, so its physics is not paid for the rest of the cell."""
+        self._frozen[world_ids.numpy()] = True
 
     def reset_worlds(self, world_ids: torch.Tensor) -> None:
         # rollout restarts the solver cold every step(): no history to clear.

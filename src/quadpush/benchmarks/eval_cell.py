@@ -1,0 +1,67 @@
+"""Wall time of one evaluation cell on the CPU backend, the unit Table III's cost is made of.
+
+    python -m quadpush.benchmarks.eval_cell --robot go1 --family cuboid --rows 500 --threads 2
+    python -m quadpush.benchmarks.eval_cell --robot go1 --policy teacher assets/pretrained/go1/teacher/policy.pt
+
+Rolls `--rows` ID variants out exactly as the `evaluate` rule does (quadpush.evaluation.
+pushing_eval). Without `--policy` the high-level command is a constant forward push, so
+cells of robots without a shipped pushing policy can be timed too; the robot's shipped
+walker is used either way. Prints the cell's seconds, episodes that ended early, and the
+physics share of the time.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+import torch
+
+from quadpush import rule_params
+from quadpush.config import load_config
+from quadpush.evaluation.pushing_eval import eval_env, load_policy, rollout_rows
+from quadpush.objects.variants import sample_variant_table
+from quadpush.training.session import torch_threads
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--config", default="config.yaml")
+    parser.add_argument("--robot", default="go1")
+    parser.add_argument("--family", default="cuboid", choices=["cuboid", "cylinder"])
+    parser.add_argument("--rows", type=int, default=500)
+    parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--walker", help="walker policy.pt (default: the robot's shipped walker)")
+    parser.add_argument("--policy", nargs=2, metavar=("KIND", "PATH"), help="teacher|student and its policy.pt")
+    args = parser.parse_args()
+    config = load_config(args.config)
+    cfg = rule_params.evaluation_params(config, args.robot)
+    torch_threads("mujoco", args.threads)
+    rows = sample_variant_table(config["objects"], args.robot, "id", args.family, args.rows, config["simulation"]["seed"])
+    walker = torch.jit.load(args.walker or f"assets/pretrained/{args.robot}/walker/policy.pt", map_location="cpu").eval()
+    began = time.perf_counter()
+    env = eval_env(args.robot, rows, {}, walker, cfg["simulation"], cfg["pushing"], cfg["walker"],
+                   cfg["robot_scale"]["size_scale"], args.threads)
+    built = time.perf_counter() - began
+    if args.policy:
+        policy = load_policy(args.policy[0], args.policy[1], env.device)
+    else:
+        forward = torch.tensor([[0.5, 0.0, 0.0]]).expand(len(rows), 3)
+        policy = lambda obs: forward  # noqa: E731
+    physics = [0.0]
+    step = env.backend.step
+
+    def timed_step() -> None:
+        start = time.perf_counter()
+        step()
+        physics[0] += time.perf_counter() - start
+
+    env.backend.step = timed_step
+    start = time.perf_counter()
+    records, _, _ = rollout_rows(env, policy)
+    rollout = time.perf_counter() - start
+    early = sum(r["early_termination"] for r in records)
+    print(f"| {args.robot} | {args.family} | {len(rows)} | {args.policy[0] if args.policy else 'constant push'} "
+          f"| {args.threads} | {built:.1f} | {rollout:.1f} | {early} | {physics[0] / rollout:.0%} |")
+
+
+if __name__ == "__main__":
+    main()
