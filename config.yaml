@@ -174,6 +174,13 @@ pushing:
     micro_precision: 12.0
     upright_dense: 0.05
     upright_threshold: 2.0
+    # Not in Table II: a one-off penalty when a world terminates (fall, object knocked over
+    # or pushed away), not multiplied by dt. Without it a robot far from the goal earns
+    # more by ending the episode (return ~0) than by staying (-41 on average standing
+    # still): a first CPU teacher learned to end every episode within 0.5 s. Standing still
+    # scores at worst about -45, so -100 makes ending always the worst choice
+    # (docs/modelling.md).
+    termination: -100.0
   reward_constants:               # the paper leaves these unnamed; rationale per line
     sigma_int: 0.3      # [m] intrinsic kernel width: ~ a robot body length of approach
     d_e: 1.0            # [m] approach gate: shaping only once the robot is within reach

@@ -363,6 +363,11 @@ def test_pushing_terminations():
     assert extras["final"]["fallen"][1]
     for i in (1, 2, 5):
         _check_episode_start(env, i, ROWS[i])
+    # The termination penalty lands on the terminated worlds only, once.
+    penalty = env.cfg["reward_weights"]["termination"]
+    running = [i for i in range(N) if i not in (1, 2, 5)]
+    assert rewards[[1, 2, 5]].max() < penalty + 10.0 < rewards[running].min()
+    assert env.episode_sums["termination"][running].eq(0).all()
 
 
 def test_pushing_rewards_finite_under_random_actions():

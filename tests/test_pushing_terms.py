@@ -354,6 +354,7 @@ def test_config_reward_weights_are_table_two():
         "intrinsic": 0.15, "extrinsic": 6.0, "behind_box": 1.0, "toward_goal_velocity": 2.0, "progress": 8.0,
         "pose_precision": 3.0, "yaw_precision": 2.5, "settle": 2.0, "tangent_penalty": 1.0,
         "success_dwell": 20.0, "micro_precision": 12.0, "upright_dense": 0.05, "upright_threshold": 2.0,
+        "termination": -100.0,  # ours, not Table II's: see config.yaml and docs/modelling.md
     })
     # c_t counts steps inside the C1 tolerance (DESIGN).
     rc = cfg["reward_constants"]

@@ -265,7 +265,7 @@ properties:
       train_pool_size: {type: integer, minimum: 1}
       reward_weights:
         type: object
-        required: &weights [intrinsic, extrinsic, behind_box, toward_goal_velocity, progress, pose_precision, yaw_precision, settle, tangent_penalty, success_dwell, micro_precision, upright_dense, upright_threshold]
+        required: &weights [intrinsic, extrinsic, behind_box, toward_goal_velocity, progress, pose_precision, yaw_precision, settle, tangent_penalty, success_dwell, micro_precision, upright_dense, upright_threshold, termination]
         propertyNames: {enum: *weights}
         additionalProperties: {type: number}
       reward_constants:

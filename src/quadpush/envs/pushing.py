@@ -165,14 +165,14 @@ class PushingEnv(VecEnv):
         rc = self.cfg["reward_constants"]
         inside = terms.within(self.geo, rc["dwell_pos"], math.radians(rc["dwell_yaw_deg"]))
         self.dwell = torch.where(inside, self.dwell + 1, torch.zeros_like(self.dwell))
-        rewards = self._rewards()
-        self.prev_d_bg = self.geo.d_bg
-
         terminated = (
             self._fallen(state)
             | self.object_tilted()
             | (self.geo.d_bg > self.max_goal_distance)
         )
+        rewards = self._rewards(terminated)
+        self.prev_d_bg = self.geo.d_bg
+
         time_outs = self.episode_length_buf >= self.max_episode_length
         dones = terminated | time_outs
         extras = {"time_outs": time_outs, "log": self._episode_log(dones)}
@@ -184,7 +184,8 @@ class PushingEnv(VecEnv):
         self._refresh()
         return self.obs, rewards, dones, extras
 
-    def _rewards(self) -> torch.Tensor:
+    def _rewards(self, terminated: torch.Tensor) -> torch.Tensor:
+        """Table II terms, each weight x value x dt, plus the one-off termination penalty."""
         geo, rc, up = self.geo, self.cfg["reward_constants"], self.state.up_cos
         values = {
             "intrinsic": terms.intrinsic(geo, self.contact_distance, rc["sigma_int"]),
@@ -201,12 +202,15 @@ class PushingEnv(VecEnv):
             "upright_dense": terms.upright_dense(up),
             "upright_threshold": terms.upright_threshold(up, rc["tau"]),
         }
+        weights = self.cfg["reward_weights"]
         total = torch.zeros(self.num_envs, device=self.device)
-        for name, weight in self.cfg["reward_weights"].items():
-            term = weight * values[name] * self.dt
+        for name, value in values.items():
+            term = weights[name] * value * self.dt
             total += term
             self.episode_sums.setdefault(name, torch.zeros_like(total)).add_(term)
-        return total
+        termination = weights["termination"] * terminated.float()
+        self.episode_sums.setdefault("termination", torch.zeros_like(total)).add_(termination)
+        return total + termination
 
     def _final(self, dones: torch.Tensor) -> dict[str, torch.Tensor]:
         """Per-world end-of-episode state (valid where `dones`): what evaluation records."""
