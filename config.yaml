@@ -176,10 +176,9 @@ pushing:
     upright_threshold: 2.0
     # Not in Table II: a one-off penalty when a world terminates (fall, object knocked over
     # or pushed away), not multiplied by dt. Without it a robot far from the goal earns
-    # more by ending the episode (return ~0) than by staying (-41 on average standing
-    # still): a first CPU teacher learned to end every episode within 0.5 s. Standing still
-    # scores at worst about -45, so -100 makes ending always the worst choice
-    # (docs/modelling.md).
+    # more by ending the episode (return ~0) than by staying (-41 to -45 on average
+    # standing still, measured): a first CPU teacher learned to end every episode within
+    # 0.5 s. -100 is more than twice what standing still costs (docs/modelling.md).
     termination: -100.0
   reward_constants:               # the paper leaves these unnamed; rationale per line
     sigma_int: 0.3      # [m] intrinsic kernel width: ~ a robot body length of approach

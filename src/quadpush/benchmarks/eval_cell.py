@@ -17,6 +17,7 @@ import time
 import torch
 
 from quadpush import rule_params
+from quadpush.benchmarks.sim_throughput import time_steps
 from quadpush.config import load_config
 from quadpush.evaluation.pushing_eval import eval_env, load_policy, rollout_rows
 from quadpush.objects.variants import sample_variant_table
@@ -46,15 +47,7 @@ def main() -> None:
     else:
         forward = torch.tensor([[0.5, 0.0, 0.0]]).expand(len(rows), 3)
         policy = lambda obs: forward  # noqa: E731
-    physics = [0.0]
-    step = env.backend.step
-
-    def timed_step() -> None:
-        start = time.perf_counter()
-        step()
-        physics[0] += time.perf_counter() - start
-
-    env.backend.step = timed_step
+    physics = time_steps(env.backend)
     start = time.perf_counter()
     records, _, _ = rollout_rows(env, policy)
     rollout = time.perf_counter() - start

@@ -27,6 +27,7 @@ from quadpush.envs.pushing import EpisodePool, PushingEnv
 from quadpush.objects.variants import sample_variant_table
 from quadpush.robots.registry import get_robot
 from quadpush.scene import build_scene
+from quadpush.sim.backend import PhysicsBackend
 from quadpush.sim.factory import make_backend
 from quadpush.sim.mujoco_backend import CONTROL_SPEC, STATE_SPEC
 from quadpush.sim.object_params import batch_from_variants
@@ -92,6 +93,20 @@ def raw_warp(model: mujoco.MjModel, worlds: int, substeps: int, repeats: int) ->
     return worlds * substeps * repeats / (time.perf_counter() - start)
 
 
+def time_steps(backend: PhysicsBackend) -> list[float]:
+    """Wrap `backend.step` so that the returned one-item list accumulates its seconds."""
+    seconds = [0.0]
+    step = backend.step
+
+    def timed_step() -> None:
+        began = time.perf_counter()
+        step()
+        seconds[0] += time.perf_counter() - began
+
+    backend.step = timed_step
+    return seconds
+
+
 def env_throughput(config: dict, robot: str, rows, models, backend: str, threads: int, device: str,
                    high_level_steps: int) -> tuple[float, float, PushingEnv]:
     """Physics steps/s of PushingEnv stepping with a constant forward command, and of its
@@ -103,15 +118,7 @@ def env_throughput(config: dict, robot: str, rows, models, backend: str, threads
     env = PushingEnv(b, cfg, walker_mlp(str(b.device)), pool, config["pushing"], config["walker"])
     action = torch.tensor([[0.5, 0.0, 0.0]], device=b.device).expand(len(rows), 3)
     env.step(action)
-    physics_seconds = [0.0]
-    step = b.step
-
-    def timed_step() -> None:
-        began = time.perf_counter()
-        step()
-        physics_seconds[0] += time.perf_counter() - began
-
-    b.step = timed_step
+    physics_seconds = time_steps(b)
     if b.device.type == "cuda":
         torch.cuda.synchronize()
     start = time.perf_counter()

@@ -95,7 +95,8 @@ def rollout_rows(env: PushingEnv, policy: Policy, mcap_episodes: int = 0) -> tup
                     "episode_s": (step + 1) * env.dt,
                 }
                 finished[i] = True
-            env.backend.freeze(torch.tensor(ended, dtype=torch.long))
+            if ended:
+                env.backend.freeze(torch.tensor(ended, dtype=torch.long))
             if step % 50 == 0 or finished.all():
                 elapsed = time.perf_counter() - started
                 log.info("step %d/%d, %d/%d episodes done, %.1f s", step + 1, horizon, int(finished.sum()), n, elapsed)

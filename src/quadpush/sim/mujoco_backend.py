@@ -60,9 +60,9 @@ class MujocoBackend:
             data = mujoco.MjData(model)
             mujoco.mj_getState(model, data, self._state[i], STATE_SPEC)
         self._threads = max(1, threads)
-        self._datas = [mujoco.MjData(first) for _ in range(self._threads)]
         self._pool = rollout.Rollout(nthread=self._threads if self._threads > 1 else 0)
         self._groups = self._group_by_signature()
+        # Per signature group, one MjData per rollout thread.
         self._group_datas = [[mujoco.MjData(self.models[ids[0]]) for _ in range(self._threads)] for ids in self._groups]
         self._frozen = np.zeros(n, dtype=bool)
         if self.layout.has_primitive_pair:
@@ -89,7 +89,7 @@ class MujocoBackend:
         self._control[:, 1:] = self._control[:, :1]
         if len(self._groups) == 1 and not self._frozen.any():
             self._pool.rollout(
-                self.models, self._datas, self._state, self._control, control_spec=CONTROL_SPEC,
+                self.models, self._group_datas[0], self._state, self._control, control_spec=CONTROL_SPEC,
                 nstep=self.substeps, state=self._out_state, sensordata=self._out_sensor, skip_checks=True,
             )
             self._state[:] = self._out_state[:, -1]
