@@ -3,14 +3,16 @@
 from __future__ import annotations
 
 import logging
+import types
 
 import pytest
+import torch
 
 from quadpush.cli import apply_overrides
 from quadpush.config import load_config
 from quadpush.training.checkpoints import CheckpointError, checkpoints, latest_readable, read_checkpoint
 from quadpush.training.ppo_config import runner_config
-from quadpush.training.session import run_training
+from quadpush.training.session import run_training, threaded_updates
 from quadpush.training.walker import OBS_GROUPS, walker_env
 from snakemake_helpers import REPO
 
@@ -55,3 +57,23 @@ def test_time_budget_stops_at_a_chunk_boundary_and_resume_goes_on(tmp_path):
     runner = run_training(env, cfg, 4, tmp_path, "cpu", time_budget_s=3600.0)
     assert runner.current_learning_iteration == 3
     assert checkpoints(tmp_path)[0].name == "model_3.pt"
+
+
+def test_updates_run_on_their_own_thread_count():
+    """The PPO update gets `threads` torch threads; collection's count is restored after it."""
+    seen = []
+
+    class Algorithm:
+        def update(self):
+            seen.append(torch.get_num_threads())
+            return {"loss": 0.0}
+
+    runner = types.SimpleNamespace(alg=Algorithm())
+    before = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        threaded_updates(runner, 2)
+        assert runner.alg.update() == {"loss": 0.0}
+        assert seen == [2] and torch.get_num_threads() == 1
+    finally:
+        torch.set_num_threads(before)

@@ -21,7 +21,8 @@ log = logging.getLogger(__name__)
 
 
 def run_training(env: VecEnv, train_cfg: dict, iterations: int, log_dir: str | Path, device: str,
-                 init_from: str | Path | None = None, time_budget_s: float | None = None) -> OnPolicyRunner:
+                 init_from: str | Path | None = None, time_budget_s: float | None = None,
+                 update_threads: int = 1) -> OnPolicyRunner:
     """Train for `iterations` in total, resuming from the newest readable checkpoint in `log_dir`.
 
     rsl-rl saves `model_<it>.pt` every `save_interval` iterations and at the end, so a
@@ -51,6 +52,7 @@ def run_training(env: VecEnv, train_cfg: dict, iterations: int, log_dir: str | P
         return runner
     began = time.perf_counter()
     chunk = remaining if time_budget_s is None else max(1, int(train_cfg["save_interval"]))
+    threaded_updates(runner, update_threads)
     first = True
     while remaining > 0:
         steps = min(chunk, remaining)
@@ -97,6 +99,27 @@ def finish(runner: OnPolicyRunner, log_dir: str | Path, policy_out: str | Path, 
     shutil.copyfile(newest, checkpoint_out)
     rows = write_metrics_csv(log_dir, metrics_out)
     log.info("exported %s, %s, %d metric rows", policy_out, checkpoint_out, rows)
+
+
+def threaded_updates(runner: OnPolicyRunner, threads: int) -> None:
+    """Run the runner's PPO updates on `threads` torch threads, collection on the current count.
+
+    On the CPU backend collection keeps torch at one thread (`torch_threads`), but the
+    update runs while the simulator is idle, so it can use every core. Measured on 2 cores
+    (ANYmal-C walker, 4,096 worlds): 13.9 s per update on one thread, 7.3-7.6 s on two,
+    collection unchanged at 10 s.
+    """
+    update = runner.alg.update
+
+    def update_on_threads(*args, **kwargs):
+        collection_threads = torch.get_num_threads()
+        torch.set_num_threads(max(1, threads))
+        try:
+            return update(*args, **kwargs)
+        finally:
+            torch.set_num_threads(collection_threads)
+
+    runner.alg.update = update_on_threads
 
 
 def torch_threads(backend: str, threads: int) -> None:

@@ -41,5 +41,5 @@ def train_walker(robot_name: str, walker_cfg: dict, sim_cfg: dict, out_dir: str 
     log.info("%s walker: %d envs on %s, %d iterations", robot_name, env.num_envs, sim_cfg["backend"], train["iterations"])
     log_dir = out_dir / "train"
     runner = run_training(env, runner_config(train, OBS_GROUPS), train["iterations"], log_dir, str(env.device),
-                          time_budget_s=time_budget_s)
+                          time_budget_s=time_budget_s, update_threads=threads)
     finish(runner, log_dir, out_dir / "policy.pt", out_dir / "checkpoint.pt", out_dir / "metrics.csv")
