@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import pytest
 
-from snakemake_helpers import pending_after_edit, read_repo_config, snakemake, up_to_date_workdir, write_config
+from snakemake_helpers import REPO, pending_after_edit, read_repo_config, snakemake, up_to_date_workdir, write_config
 
 ROBOTS = ("go1", "anymal_c", "spot")
 PAPER = {"paper/table3.md", "paper/table3.tex", "paper/table3.csv", "results/archive/quadpush-artifacts.tar.gz"}
@@ -67,7 +67,9 @@ def test_shipped_walker_is_used_unless_retrain_lists_the_robot(tmp_path):
     write_config(tmp_path, read_repo_config())
     rules = _rules_of(tmp_path)
     assert rules["results/walkers/go1/policy.pt"] == "walker_shipped"
-    assert rules["results/walkers/anymal_c/policy.pt"] == "walker"
+    for robot in read_repo_config()["robots"]:
+        shipped = (REPO / "assets/pretrained" / robot / "walker" / "policy.pt").is_file()
+        assert rules[f"results/walkers/{robot}/policy.pt"] == ("walker_shipped" if shipped else "walker"), robot
     config = read_repo_config()
     config["walker"]["retrain"] = ["go1"]
     write_config(tmp_path, config)
