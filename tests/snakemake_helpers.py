@@ -63,22 +63,24 @@ def pending(workdir: Path, *targets: str) -> set[str]:
     return {f for f, plan in summary(workdir, *targets).items() if plan != "no update"}
 
 
-def up_to_date_workdir(workdir: Path, target: str) -> Path:
-    """A working directory with the repo's config and every output of `target` in place."""
-    write_config(workdir, read_repo_config())
+def up_to_date_workdir(workdir: Path, target: str, base: dict | None = None) -> Path:
+    """A working directory with `base` (default: the repo's config) and every output of `target` in place."""
+    write_config(workdir, base or read_repo_config())
     touch_all(workdir, target)
     assert pending(workdir, target) == set()
     return workdir
 
 
-def pending_after_edit(workdir: Path, target: str, change) -> set[str]:
-    """Outputs of `target` to rerun after `change(config)`; the repo config is restored after."""
+def pending_after_edit(workdir: Path, target: str, change, base: dict | None = None) -> set[str]:
+    """Outputs of `target` to rerun after `change(config)` of `base` (default: the repo's
+    config); `base` is restored after."""
     import copy
 
-    config = copy.deepcopy(read_repo_config())
+    base = base or read_repo_config()
+    config = copy.deepcopy(base)
     change(config)
     write_config(workdir, config)
     try:
         return pending(workdir, target)
     finally:
-        write_config(workdir, read_repo_config())
+        write_config(workdir, base)

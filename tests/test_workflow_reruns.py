@@ -10,15 +10,18 @@ from snakemake_helpers import REPO, pending_after_edit, read_repo_config, snakem
 
 ROBOTS = ("go1", "anymal_c", "spot")
 PAPER = {"paper/table3.md", "paper/table3.tex", "paper/table3.csv", "results/archive/quadpush-artifacts.tar.gz"}
+# The repo's config with ANYmal-C's walker trained rather than shipped.
+BASE = read_repo_config()
+BASE["walker"]["retrain"] = ["anymal_c"]
 
 
 @pytest.fixture(scope="module")
 def workdir(tmp_path_factory):
-    return up_to_date_workdir(tmp_path_factory.mktemp("reruns"), "archive")
+    return up_to_date_workdir(tmp_path_factory.mktemp("reruns"), "archive", BASE)
 
 
 def _after_edit(workdir, change) -> set[str]:
-    return pending_after_edit(workdir, "archive", change)
+    return pending_after_edit(workdir, "archive", change, BASE)
 
 
 def _paper_only(changed: set[str]) -> set[str]:
@@ -31,7 +34,7 @@ def test_tolerance_edit_reruns_only_the_paper_stage(workdir):
 
 
 def test_walker_reward_edit_reruns_that_robot_and_downstream(workdir):
-    # anymal_c ships no walker, so its walker trains and the edit reaches it.
+    # anymal_c's walker trains (BASE), so the edit reaches it.
     changed = _after_edit(workdir, lambda c: c["walker"]["robot_rewards"].update(anymal_c={"torques": -0.05}))
     upstream = changed - _paper_only(changed)
     assert {"results/walkers/anymal_c/policy.pt", "results/pushing/anymal_c/teacher/policy.pt",
