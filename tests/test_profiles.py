@@ -11,8 +11,13 @@ import pytest
 from snakemake_helpers import REPO
 
 
+# Every policy retrained, so the DAG holds training jobs whatever assets/pretrained ships.
+RETRAIN_ALL = ['walker={"retrain": ["go1", "anymal_c", "spot"]}', 'pushing={"retrain": ["go1", "anymal_c", "spot"]}']
+
+
 def _dry_run(profile: str) -> str:
-    cmd = [sys.executable, "-m", "snakemake", "--workflow-profile", f"workflow/profiles/{profile}", "-n", "--forceall", "table3"]
+    cmd = [sys.executable, "-m", "snakemake", "--workflow-profile", f"workflow/profiles/{profile}", "-n", "--forceall",
+           "table3", "--config", *RETRAIN_ALL]
     result = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True)
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
     return result.stdout
@@ -26,13 +31,14 @@ def _job_resources(out: str, rule: str) -> list[str]:
 
 def test_slurm_profile_dry_run_maps_training_to_gpus():
     out = _dry_run("slurm")
-    walker = _job_resources(out, "walker")
-    assert walker and all("slurm_partition=gpu" in r and "gpu=1" in r and "cpus_per_task=16" in r for r in walker)
+    training = _job_resources(out, "walker") + _job_resources(out, "pushing_policy")
+    assert len(training) == 9
+    assert all("slurm_partition=gpu" in r and "gpu=1" in r and "cpus_per_task=16" in r for r in training)
     assert all("gpu=1" not in r for r in _job_resources(out, "variant_table"))
 
 
 @pytest.mark.parametrize("profile", ["gpu", "default"])
 def test_local_profiles_dry_run(profile):
     out = _dry_run(profile)
-    walker = _job_resources(out, "walker")
-    assert walker and all(("gpu=1" in r) == (profile == "gpu") for r in walker)
+    training = _job_resources(out, "walker") + _job_resources(out, "pushing_policy")
+    assert len(training) == 9 and all(("gpu=1" in r) == (profile == "gpu") for r in training)
