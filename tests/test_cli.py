@@ -32,3 +32,15 @@ def test_train_policy_teacher_then_student(tmp_path):
         assert {"policy.pt", "checkpoint.pt", "metrics.csv", "train-policy.log"} <= {
             p.name for p in (tmp_path / policy).iterdir()}
     assert "trained 2 iterations" in (tmp_path / "teacher/train-policy.log").read_text()
+
+
+def test_rerunning_a_command_keeps_the_earlier_runs_log(tmp_path):
+    """Resuming is rerunning the command, so the job log of every run must survive."""
+    teacher = ["--config", str(REPO / "config.yaml"), *_sets(TINY), "train-policy", "go1", "teacher",
+               "--walker", str(WALKER), "--out", str(tmp_path)]
+    main(teacher)
+    main(teacher)
+    log = (tmp_path / "train-policy.log").read_text()
+    assert "trained 2 iterations" in log
+    assert "all 2 iterations already done" in log
+    assert log.count("command:") == 2

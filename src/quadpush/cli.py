@@ -76,7 +76,7 @@ def main(argv: list[str] | None = None) -> None:
     sim = config["simulation"]
     budget_s = None if args.max_minutes is None else 60.0 * args.max_minutes
     args.out.mkdir(parents=True, exist_ok=True)
-    with job_logging(args.out / f"{args.command}.log"):
+    with job_logging(args.out / f"{args.command}.log", append=True):
         logging.getLogger("quadpush").info("command: %s", " ".join(sys.argv))
         if args.command == "train-walker":
             from quadpush.training.walker import train_walker

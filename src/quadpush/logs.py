@@ -13,8 +13,11 @@ FORMAT = "%(asctime)s %(levelname)s %(name)s: %(message)s"
 
 
 @contextlib.contextmanager
-def job_logging(log_path: str | Path, level: int = logging.INFO) -> Iterator[logging.Logger]:
+def job_logging(log_path: str | Path, level: int = logging.INFO, append: bool = False) -> Iterator[logging.Logger]:
     """Send the `quadpush` loggers to `log_path` and stderr for the duration of a job.
+
+    `append` keeps what earlier runs wrote: the CLI resumes training by rerunning the
+    same command, and each run's log is part of the record. Snakemake jobs start afresh.
 
     An exception is written to the log with its traceback before it propagates, so the
     log Snakemake points at says what failed and where.
@@ -22,7 +25,7 @@ def job_logging(log_path: str | Path, level: int = logging.INFO) -> Iterator[log
     log_path = Path(log_path)
     log_path.parent.mkdir(parents=True, exist_ok=True)
     root = logging.getLogger("quadpush")
-    handlers = [logging.FileHandler(log_path, mode="w"), logging.StreamHandler(sys.stderr)]
+    handlers = [logging.FileHandler(log_path, mode="a" if append else "w"), logging.StreamHandler(sys.stderr)]
     for handler in handlers:
         handler.setFormatter(logging.Formatter(FORMAT))
         root.addHandler(handler)
