@@ -79,8 +79,24 @@ def test_shipped_walker_is_used_unless_retrain_lists_the_robot(tmp_path):
     assert _rules_of(tmp_path)["results/walkers/go1/policy.pt"] == "walker"
 
 
-def _rules_of(workdir) -> dict[str, str]:
-    out = snakemake(workdir, "--summary", "walkers").stdout
+def test_shipped_pushing_policies_are_used_unless_retrain_lists_the_robot(tmp_path):
+    write_config(tmp_path, read_repo_config())
+    rules = _rules_of(tmp_path, "pushing")
+    assert rules["results/pushing/go1/teacher/policy.pt"] == "pushing_shipped"
+    for robot in read_repo_config()["robots"]:
+        shipped = (REPO / "assets/pretrained" / robot / "teacher" / "policy.pt").is_file()
+        for policy in ("teacher", "student"):
+            expected = "pushing_shipped" if shipped else "pushing_policy"
+            assert rules[f"results/pushing/{robot}/{policy}/policy.pt"] == expected, (robot, policy)
+    config = read_repo_config()
+    config["pushing"]["retrain"] = ["go1"]
+    write_config(tmp_path, config)
+    rules = _rules_of(tmp_path, "pushing")
+    assert rules["results/pushing/go1/teacher/policy.pt"] == rules["results/pushing/go1/student/policy.pt"] == "pushing_policy"
+
+
+def _rules_of(workdir, target: str = "walkers") -> dict[str, str]:
+    out = snakemake(workdir, "--summary", target).stdout
     rows = [line.split("\t") for line in out.splitlines() if "\t" in line]
     header = rows[0]
     return {row[header.index("output_file")]: row[header.index("rule")] for row in rows[1:]}

@@ -73,6 +73,7 @@ rule figure5:
         f"{LOGS}/paper/figure5.log",
     benchmark:
         f"{BENCH}/paper/figure5.tsv"
+    threads: workflow.cores
     params:
         robot=FIGURE5_ROBOT,
         cfg={

@@ -19,4 +19,5 @@ with job_logging(snakemake.log[0]):
         snakemake.params.cfg,
         snakemake.output.pdf,
         snakemake.output.png,
+        threads=snakemake.threads,
     )

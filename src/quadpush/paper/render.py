@@ -49,6 +49,7 @@ from quadpush.robots.registry import get_robot  # noqa: E402
 from quadpush.scene import OBJECT_BODY, build_scene  # noqa: E402
 from quadpush.sim.backend import PhysicsBackend  # noqa: E402
 from quadpush.sim.layout import scene_layout  # noqa: E402
+from quadpush.training.session import torch_threads  # noqa: E402
 
 log = logging.getLogger(__name__)
 FRAMES = 6
@@ -94,22 +95,35 @@ def _record_states(backend: PhysicsBackend) -> list[np.ndarray]:
     return states
 
 
-def resimulate(robot: str, row: ObjectVariant, prototypes: Mapping[str, Prototype], walker_path: str | Path,
-               policy_kind: str, policy_path: str | Path, cfg: Mapping) -> Rollout:
-    """Run `row`'s episode again exactly as evaluation did (`cfg`: the simulation, pushing,
-    walker and robot_scale slices evaluation received)."""
+def resimulate(robot: str, rows: Sequence[ObjectVariant], prototypes: Mapping[str, Prototype],
+               walker_path: str | Path, policy_kind: str, policy_path: str | Path, cfg: Mapping,
+               threads: int = 1) -> Rollout:
+    """Run the first row's episode again exactly as evaluation did (`cfg`: the simulation,
+    pushing, walker and robot_scale slices evaluation received).
+
+    Every row of the cell is simulated, as in evaluation: the policies act on the whole
+    batch, and a batch of another size rounds differently, which a contact-rich episode
+    amplifies (a one-world rerun of a trained Go1 episode ended at step 121 of 200).
+    """
+    torch_threads("mujoco", threads)
     walker = torch.jit.load(str(walker_path), map_location="cpu").eval()
-    env = eval_env(robot, [row], prototypes, walker, cfg["simulation"], cfg["pushing"], cfg["walker"],
-                   cfg["robot_scale"]["size_scale"], threads=1)
+    env = eval_env(robot, rows, prototypes, walker, cfg["simulation"], cfg["pushing"], cfg["walker"],
+                   cfg["robot_scale"]["size_scale"], threads=threads)
     policy = load_policy(policy_kind, policy_path, env.device)
     states = _record_states(env.backend)
+    finished = torch.zeros(env.num_envs, dtype=torch.bool)
     obs = env.get_observations()
     with torch.inference_mode():
         for _ in range(env.max_episode_length):
             obs, _, dones, _ = env.step(policy(obs))
             if dones[0]:
                 break
+            ended = (dones.cpu() & ~finished).nonzero().flatten()
+            if len(ended):
+                finished[ended] = True
+                env.backend.freeze(ended)
     qpos = np.asarray(states[:: env.decimation])
+    row = rows[0]
     return Rollout(np.arange(len(qpos)) * env.dt, qpos, (row.goal_x, row.goal_y, row.goal_yaw))
 
 
@@ -201,18 +215,19 @@ def figure5(frames: np.ndarray, times: Sequence[float]) -> Figure:
 
 def make_figure5(robot: str, policy_kind: str, walker_path: str | Path, policy_path: str | Path,
                  table_path: str | Path, prototype_paths: Sequence[str | Path], mcap_dir: str | Path, cfg: Mapping,
-                 out_pdf: str | Path, out_png: str | Path) -> Figure:
+                 out_pdf: str | Path, out_png: str | Path, threads: int = 1) -> Figure:
     """Figure 5 from the first logged episode (row 0 of the table) of one unseen-suite
     evaluation; `cfg` as evaluation received it."""
     log_path = Path(mcap_dir) / "episode_0.mcap"
     if not log_path.is_file():
         raise FileNotFoundError(f"{log_path}: no logged episode to render (evaluation.mcap_episodes is 0?)")
-    row = read_variant_table(table_path)[0]
+    rows = read_variant_table(table_path)
+    row = rows[0]
     prototypes = {f"{Path(p).parent.name}_{Path(p).stem}": load_prototype(p) for p in prototype_paths}
     model = visual_model(robot, row, prototypes.get(row.prototype), cfg["simulation"]["colliders"])
     with offscreen_renderer(model, *FRAME_SIZE) as renderer:
         log.info("rendering with MUJOCO_GL=%r", os.environ.get("MUJOCO_GL", ""))
-        rollout = resimulate(robot, row, prototypes, walker_path, policy_kind, policy_path, cfg)
+        rollout = resimulate(robot, rows, prototypes, walker_path, policy_kind, policy_path, cfg, threads)
         logged = read_poses(log_path)
         object_qpos = scene_layout(model, get_robot(robot).base_body).object_qpos
         deviation = check_against_log(rollout, logged, object_qpos)
