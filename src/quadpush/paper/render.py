@@ -41,7 +41,7 @@ from matplotlib import rc_context  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from quadpush.evaluation.mcap_log import read_poses  # noqa: E402
-from quadpush.evaluation.pushing_eval import eval_env, load_policy  # noqa: E402
+from quadpush.evaluation.pushing_eval import eval_env, load_policy, rollout_rows  # noqa: E402
 from quadpush.objects.decompose import Prototype, load_prototype  # noqa: E402
 from quadpush.objects.variants import ObjectVariant, read_variant_table  # noqa: E402
 from quadpush.paper.figures import STYLE, save  # noqa: E402
@@ -101,7 +101,7 @@ def resimulate(robot: str, rows: Sequence[ObjectVariant], prototypes: Mapping[st
     """Run the first row's episode again exactly as evaluation did (`cfg`: the simulation,
     pushing, walker and robot_scale slices evaluation received).
 
-    Every row of the cell is simulated, as in evaluation: the policies act on the whole
+    The whole cell is rolled out by evaluation's own loop: the policies act on the whole
     batch, and a batch of another size rounds differently, which a contact-rich episode
     amplifies (a one-world rerun of a trained Go1 episode ended at step 121 of 200).
     """
@@ -111,18 +111,8 @@ def resimulate(robot: str, rows: Sequence[ObjectVariant], prototypes: Mapping[st
                    cfg["robot_scale"]["size_scale"], threads=threads)
     policy = load_policy(policy_kind, policy_path, env.device)
     states = _record_states(env.backend)
-    finished = torch.zeros(env.num_envs, dtype=torch.bool)
-    obs = env.get_observations()
-    with torch.inference_mode():
-        for _ in range(env.max_episode_length):
-            obs, _, dones, _ = env.step(policy(obs))
-            if dones[0]:
-                break
-            ended = (dones.cpu() & ~finished).nonzero().flatten()
-            if len(ended):
-                finished[ended] = True
-                env.backend.freeze(ended)
-    qpos = np.asarray(states[:: env.decimation])
+    records, _, _ = rollout_rows(env, policy)
+    qpos = np.asarray(states[:: env.decimation][: records[0]["steps"] + 1])
     row = rows[0]
     return Rollout(np.arange(len(qpos)) * env.dt, qpos, (row.goal_x, row.goal_y, row.goal_yaw))
 
