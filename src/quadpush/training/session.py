@@ -58,12 +58,16 @@ def run_training(env: VecEnv, train_cfg: dict, iterations: int, log_dir: str | P
         steps = min(chunk, remaining)
         if not first:
             runner.current_learning_iteration += 1  # learn() leaves it at its last iteration
+        chunk_began = time.perf_counter()
         runner.learn(steps, init_at_random_ep_len=resume is None and first)
         first = False
         remaining -= steps
         elapsed = time.perf_counter() - began
         done = iterations - start - remaining
-        if remaining > 0 and _out_of_time(elapsed, elapsed / done * min(chunk, remaining), time_budget_s):
+        # The next chunk is priced at the last one's rate: the first chunk also pays the GPU
+        # kernel compile and would make the run stop long before its budget.
+        per_iteration_s = (time.perf_counter() - chunk_began) / steps
+        if remaining > 0 and _out_of_time(elapsed, per_iteration_s * min(chunk, remaining), time_budget_s):
             log.info("time budget of %.0f s reached after %d iterations (%d of %d left); rerun to resume",
                      time_budget_s, done, remaining, iterations)
             break
