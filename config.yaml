@@ -223,7 +223,8 @@ pushing:
     adaptation_learning_rate: 1.0e-3
   student:              # adaptation-only iterations after the teacher: student acts, encoder learns
     iterations: 200
-  # Use the teacher/student shipped in assets/pretrained/<robot>/ unless listed here.
+  # Use the teacher/student shipped in assets/pretrained/<robot>/ unless listed here
+  # or the robot's walker trains (walker.retrain, or no walker shipped).
   retrain: []
 
 # Evaluation suites and the paper outputs.

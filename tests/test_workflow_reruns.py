@@ -95,6 +95,16 @@ def test_shipped_pushing_policies_are_used_unless_retrain_lists_the_robot(tmp_pa
     assert rules["results/pushing/go1/teacher/policy.pt"] == rules["results/pushing/go1/student/policy.pt"] == "pushing_policy"
 
 
+def test_a_retrained_walker_retrains_that_robots_shipped_pushing_policies(tmp_path):
+    config = read_repo_config()
+    config["walker"]["retrain"] = ["go1"]
+    write_config(tmp_path, config)
+    rules = _rules_of(tmp_path, "pushing")
+    assert rules["results/walkers/go1/policy.pt"] == "walker"
+    assert rules["results/pushing/go1/teacher/policy.pt"] == rules["results/pushing/go1/student/policy.pt"] == "pushing_policy"
+    assert rules["results/pushing/anymal_c/teacher/policy.pt"] == "pushing_shipped"
+
+
 def _rules_of(workdir, target: str = "walkers") -> dict[str, str]:
     out = snakemake(workdir, "--summary", target).stdout
     rows = [line.split("\t") for line in out.splitlines() if "\t" in line]

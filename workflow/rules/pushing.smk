@@ -1,9 +1,10 @@
 # Stage 3, pushing: per robot, the ROA teacher on the frozen walker, then the student.
 # Shipped policies (assets/pretrained/<robot>/{teacher,student}/) are used unless
-# config.pushing.retrain lists the robot.
+# config.pushing.retrain lists the robot or its walker trains: a shipped pushing policy
+# was trained on the shipped walker and means nothing on another one.
 
 TRAIN_PUSHING, SHIPPED_PUSHING = rule_params.shipped_sources(
-    config, PRETRAINED, "teacher", config["pushing"]["retrain"]
+    config, PRETRAINED, "teacher", config["pushing"]["retrain"] + TRAIN_WALKERS
 )
 
 if TRAIN_PUSHING:
