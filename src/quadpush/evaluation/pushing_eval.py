@@ -150,22 +150,32 @@ def load_policy(kind: str, path: str | Path, device: torch.device) -> Policy:
     return lambda obs: module(obs["policy"])
 
 
+def cell_env(robot: str, rows: Sequence[ObjectVariant], prototypes: Mapping[str, Prototype],
+             walker_path: str | Path, policy_kind: str, policy_path: str | Path, cfg: Mapping,
+             threads: int = 1) -> tuple[PushingEnv, Policy]:
+    """The environment and policy of one evaluation cell (`cfg`: the simulation, pushing,
+    walker and robot_scale slices evaluation receives), set up the one way evaluation and
+    its re-simulations share, so the same seed and threads give the same episodes."""
+    from quadpush.training.session import torch_threads
+
+    torch_threads("mujoco", threads)
+    walker = torch.jit.load(str(walker_path), map_location="cpu").eval()
+    env = eval_env(robot, rows, prototypes, walker, cfg["simulation"], cfg["pushing"], cfg["walker"],
+                   cfg["robot_scale"]["size_scale"], threads)
+    return env, load_policy(policy_kind, policy_path, env.device)
+
+
 def evaluate_cell(robot: str, policy_kind: str, policy_path: str | Path, walker_path: str | Path,
                   table_path: str | Path, prototype_paths: Sequence[str | Path], cfg: dict, records_out: str | Path,
                   traces_out: str | Path, mcap_dir: str | Path, threads: int = 1) -> None:
     """Evaluate one (robot, policy, suite, family) cell; `cfg` holds the simulation, pushing,
     walker, robot_scale and evaluation.mcap_episodes slices."""
-    from quadpush.objects.decompose import load_prototype
+    from quadpush.objects.decompose import load_prototypes
     from quadpush.objects.variants import read_variant_table
-    from quadpush.training.session import torch_threads
 
-    torch_threads("mujoco", threads)
     rows = read_variant_table(table_path)
-    prototypes = {f"{Path(p).parent.name}_{Path(p).stem}": load_prototype(p) for p in prototype_paths}
-    walker = torch.jit.load(str(walker_path), map_location="cpu").eval()
-    env = eval_env(robot, rows, prototypes, walker, cfg["simulation"], cfg["pushing"], cfg["walker"],
-                   cfg["robot_scale"]["size_scale"], threads)
-    policy = load_policy(policy_kind, policy_path, env.device)
+    env, policy = cell_env(robot, rows, load_prototypes(prototype_paths), walker_path, policy_kind, policy_path,
+                           cfg, threads)
     log.info("%s %s on %s: %d episodes", robot, policy_kind, table_path, len(rows))
     records, traces, logs = rollout_rows(env, policy, cfg["mcap_episodes"])
     write_records(records, records_out)

@@ -8,7 +8,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from quadpush.objects.decompose import build_prototype, load_prototype, save_prototype
+from quadpush.objects.decompose import build_prototype, load_prototypes, save_prototype
 from quadpush.objects.shapes import load_user_mesh, prototype_params
 from quadpush.objects.variants import sample_variant_table, write_variant_table
 
@@ -35,10 +35,7 @@ def make_prototype(shape: str, index: int, shape_params: Mapping[str, Any], coac
 def make_variant_table(objects_cfg: Mapping[str, Any], robot: str, suite: str, family: str, seed: int,
                        prototype_files: Sequence[str | Path], out: str | Path) -> None:
     """Sample one suite's variant table (config.objects.variants_per_suite rows) and save it."""
-    footprints = {}
-    for path in prototype_files:
-        path = Path(path)
-        footprints[f"{path.parent.name}_{path.stem}"] = load_prototype(path).footprint_radius()
+    footprints = {key: proto.footprint_radius() for key, proto in load_prototypes(prototype_files).items()}
     n = objects_cfg["variants_per_suite"]
     rows = sample_variant_table(objects_cfg, robot, suite, family, n, seed, footprints)
     write_variant_table(rows, out)

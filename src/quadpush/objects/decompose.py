@@ -9,7 +9,7 @@ collision approximation does not change the dynamics.
 from __future__ import annotations
 
 import json
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -124,3 +124,8 @@ def load_prototype(path: str | Path) -> Prototype:
         )
     except (KeyError, TypeError, ValueError) as err:
         raise ValueError(f"{path}: not a prototype file ({err!r})") from err
+
+
+def load_prototypes(paths: Sequence[str | Path]) -> dict[str, Prototype]:
+    """Prototype files keyed as variant tables name them: `<shape folder>_<index>`."""
+    return {f"{Path(p).parent.name}_{Path(p).stem}": load_prototype(p) for p in paths}

@@ -36,20 +36,18 @@ except (AttributeError, ImportError, OSError) as err:  # PyOpenGL, when MUJOCO_G
     raise GLUnavailable.because(err) from err
 
 import numpy as np  # noqa: E402
-import torch  # noqa: E402
 from matplotlib import rc_context  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from quadpush.evaluation.mcap_log import read_poses  # noqa: E402
-from quadpush.evaluation.pushing_eval import eval_env, load_policy, rollout_rows  # noqa: E402
-from quadpush.objects.decompose import Prototype, load_prototype  # noqa: E402
+from quadpush.evaluation.pushing_eval import cell_env, rollout_rows  # noqa: E402
+from quadpush.objects.decompose import Prototype, load_prototypes  # noqa: E402
 from quadpush.objects.variants import ObjectVariant, read_variant_table  # noqa: E402
 from quadpush.paper.figures import STYLE, save  # noqa: E402
 from quadpush.robots.registry import get_robot  # noqa: E402
 from quadpush.scene import OBJECT_BODY, build_scene  # noqa: E402
 from quadpush.sim.backend import PhysicsBackend  # noqa: E402
 from quadpush.sim.layout import scene_layout  # noqa: E402
-from quadpush.training.session import torch_threads  # noqa: E402
 
 log = logging.getLogger(__name__)
 FRAMES = 6
@@ -105,11 +103,7 @@ def resimulate(robot: str, rows: Sequence[ObjectVariant], prototypes: Mapping[st
     batch, and a batch of another size rounds differently, which a contact-rich episode
     amplifies (a one-world rerun of a trained Go1 episode ended at step 121 of 200).
     """
-    torch_threads("mujoco", threads)
-    walker = torch.jit.load(str(walker_path), map_location="cpu").eval()
-    env = eval_env(robot, rows, prototypes, walker, cfg["simulation"], cfg["pushing"], cfg["walker"],
-                   cfg["robot_scale"]["size_scale"], threads=threads)
-    policy = load_policy(policy_kind, policy_path, env.device)
+    env, policy = cell_env(robot, rows, prototypes, walker_path, policy_kind, policy_path, cfg, threads)
     states = _record_states(env.backend)
     records, _, _ = rollout_rows(env, policy)
     qpos = np.asarray(states[:: env.decimation][: records[0]["steps"] + 1])
@@ -213,7 +207,7 @@ def make_figure5(robot: str, policy_kind: str, walker_path: str | Path, policy_p
         raise FileNotFoundError(f"{log_path}: no logged episode to render (evaluation.mcap_episodes is 0?)")
     rows = read_variant_table(table_path)
     row = rows[0]
-    prototypes = {f"{Path(p).parent.name}_{Path(p).stem}": load_prototype(p) for p in prototype_paths}
+    prototypes = load_prototypes(prototype_paths)
     model = visual_model(robot, row, prototypes.get(row.prototype), cfg["simulation"]["colliders"])
     with offscreen_renderer(model, *FRAME_SIZE) as renderer:
         log.info("rendering with MUJOCO_GL=%r", os.environ.get("MUJOCO_GL", ""))
