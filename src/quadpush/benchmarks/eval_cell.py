@@ -17,7 +17,7 @@ import time
 import torch
 
 from quadpush import rule_params
-from quadpush.benchmarks.sim_throughput import time_steps
+from quadpush.benchmarks.sim_throughput import accumulate_seconds
 from quadpush.config import load_config
 from quadpush.evaluation.pushing_eval import eval_env, load_policy, rollout_rows
 from quadpush.objects.variants import sample_variant_table
@@ -47,13 +47,14 @@ def main() -> None:
     else:
         forward = torch.tensor([[0.5, 0.0, 0.0]]).expand(len(rows), 3)
         policy = lambda obs: forward  # noqa: E731
-    physics = time_steps(env.backend)
+    seconds: dict[str, float] = {}
+    accumulate_seconds(env.backend, "step", seconds, "physics")
     start = time.perf_counter()
     records, _, _ = rollout_rows(env, policy)
     rollout = time.perf_counter() - start
     early = sum(r["early_termination"] for r in records)
     print(f"| {args.robot} | {args.family} | {len(rows)} | {args.policy[0] if args.policy else 'constant push'} "
-          f"| {args.threads} | {built:.1f} | {rollout:.1f} | {early} | {physics[0] / rollout:.0%} |")
+          f"| {args.threads} | {built:.1f} | {rollout:.1f} | {early} | {seconds['physics'] / rollout:.0%} |")
 
 
 if __name__ == "__main__":

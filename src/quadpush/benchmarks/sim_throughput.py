@@ -1,7 +1,7 @@
 """Physics throughput: raw simulator against the pushing environment with a walker in the loop.
 
     python -m quadpush.benchmarks.sim_throughput --robot go1 --worlds 256 --threads 2
-    python -m quadpush.benchmarks.sim_throughput --robot go1 --warp --worlds 1024 4096 16384
+    python -m quadpush.benchmarks.sim_throughput --robot go1 --warp --worlds 1024 4096 16384 --breakdown
 
 CPU: PushingEnv on MujocoBackend against the time its own `mujoco.rollout` calls take
 (the same physics states, so the ratio is the environment's overhead alone); also one
@@ -10,6 +10,9 @@ fewer contacts than a rollout that moves). GPU (`--warp`): PushingEnv on WarpBac
 against standalone graph-captured `mjw.step` of the same scene. The envs run a
 walker-sized MLP (48-512-256-128-12) every walker step; torch uses one CPU thread and
 the simulator the others. Prints a Markdown table; env/raw is the figure of merit.
+`--breakdown` adds a table of where each high-level step's time goes (walker observation,
+MLP, joint targets, physics, robot state, the rest), CUDA synchronized around each call:
+on the GPU its physics column is the captured graph's cost in the env's own states.
 """
 
 from __future__ import annotations
@@ -23,7 +26,9 @@ import torch
 from mujoco import rollout
 
 from quadpush.config import load_config
+from quadpush.envs import pushing as pushing_module
 from quadpush.envs.pushing import EpisodePool, PushingEnv
+from quadpush.envs.robot_state import read_robot_state
 from quadpush.objects.variants import sample_variant_table
 from quadpush.robots.registry import get_robot
 from quadpush.scene import build_scene
@@ -93,41 +98,82 @@ def raw_warp(model: mujoco.MjModel, worlds: int, substeps: int, repeats: int) ->
     return worlds * substeps * repeats / (time.perf_counter() - start)
 
 
-def time_steps(backend: PhysicsBackend) -> list[float]:
-    """Wrap `backend.step` so that the returned one-item list accumulates its seconds."""
-    seconds = [0.0]
-    step = backend.step
+def accumulate_seconds(owner: object, name: str, totals: dict[str, float], key: str, sync: bool = False) -> None:
+    """Wrap `owner.name` so that every call adds its seconds to `totals[key]`. With `sync`,
+    CUDA is synchronized around each call, so the seconds are the GPU work it launched."""
+    inner = getattr(owner, name)
+    totals.setdefault(key, 0.0)
 
-    def timed_step() -> None:
+    def timed(*args, **kwargs):
+        if sync:
+            torch.cuda.synchronize()
         began = time.perf_counter()
-        step()
-        seconds[0] += time.perf_counter() - began
+        result = inner(*args, **kwargs)
+        if sync:
+            torch.cuda.synchronize()
+        totals[key] += time.perf_counter() - began
+        return result
 
-    backend.step = timed_step
-    return seconds
+    setattr(owner, name, timed)
 
 
-def env_throughput(config: dict, robot: str, rows, models, backend: str, threads: int, device: str,
-                   high_level_steps: int) -> tuple[float, float, PushingEnv]:
-    """Physics steps/s of PushingEnv stepping with a constant forward command, and of its
-    backend.step calls alone (on CUDA these only launch graphs: read the standalone raw)."""
+def _pushing_env(config: dict, robot: str, rows, models, backend: str, threads: int, device: str) -> PushingEnv:
     cfg = get_robot(robot)
     sim = config["simulation"]
     b = make_backend(backend, models, len(rows), cfg.base_body, sim["decimation"], threads=threads, device=device)
     pool = EpisodePool(rows, batch_from_variants(rows), b.device)
-    env = PushingEnv(b, cfg, walker_mlp(str(b.device)), pool, config["pushing"], config["walker"])
-    action = torch.tensor([[0.5, 0.0, 0.0]], device=b.device).expand(len(rows), 3)
-    env.step(action)
-    physics_seconds = time_steps(b)
-    if b.device.type == "cuda":
+    return PushingEnv(b, cfg, walker_mlp(str(b.device)), pool, config["pushing"], config["walker"])
+
+
+def _run(env: PushingEnv, high_level_steps: int) -> float:
+    """Seconds of `high_level_steps` env steps with a constant forward command."""
+    action = torch.tensor([[0.5, 0.0, 0.0]], device=env.device).expand(env.num_envs, 3)
+    cuda = env.device.type == "cuda"
+    if cuda:
         torch.cuda.synchronize()
     start = time.perf_counter()
     for _ in range(high_level_steps):
         env.step(action)
-    if b.device.type == "cuda":
+    if cuda:
         torch.cuda.synchronize()
-    physics = len(rows) * high_level_steps * env.decimation * b.substeps
-    return physics / (time.perf_counter() - start), physics / physics_seconds[0], env
+    return time.perf_counter() - start
+
+
+def physics_steps(env: PushingEnv, high_level_steps: int) -> int:
+    return env.num_envs * high_level_steps * env.decimation * env.backend.substeps
+
+
+def env_throughput(env: PushingEnv, high_level_steps: int) -> tuple[float, float]:
+    """Physics steps/s of PushingEnv, and of its backend.step calls alone (on CUDA these
+    only launch graphs: read the standalone raw or the synchronized breakdown)."""
+    _run(env, 1)
+    seconds: dict[str, float] = {}
+    accumulate_seconds(env.backend, "step", seconds, "physics")
+    physics = physics_steps(env, high_level_steps)
+    return physics / _run(env, high_level_steps), physics / seconds["physics"]
+
+
+BREAKDOWN_PHASES = ("walker observation", "walker MLP", "joint targets", "physics", "robot state")
+
+
+def step_breakdown(env: PushingEnv, high_level_steps: int) -> dict[str, float]:
+    """Milliseconds per high-level step of each walker-step phase, CUDA synchronized around
+    every call; "rest" is the high-level step's own work (task geometry, rewards, resets,
+    observations). Wraps the env's callables, so run it last on an env."""
+    seconds: dict[str, float] = {}
+    sync = env.device.type == "cuda"
+    for (owner, name), key in zip([(env.io, "observation"), (env, "walker"), (env.io, "apply"),
+                                   (env.backend, "step"), (pushing_module, "read_robot_state")],
+                                  BREAKDOWN_PHASES):
+        accumulate_seconds(owner, name, seconds, key, sync)
+    try:
+        total = _run(env, high_level_steps)
+    finally:
+        pushing_module.read_robot_state = read_robot_state
+    ms = {k: 1e3 * v / high_level_steps for k, v in seconds.items()}
+    ms["rest"] = 1e3 * total / high_level_steps - sum(ms.values())
+    ms["total"] = 1e3 * total / high_level_steps
+    return ms
 
 
 def main() -> None:
@@ -139,6 +185,8 @@ def main() -> None:
     parser.add_argument("--warp", action="store_true", help="benchmark MuJoCo Warp on CUDA instead of MuJoCo C")
     parser.add_argument("--high-level-steps", type=int, default=20)
     parser.add_argument("--raw-steps", type=int, default=400)
+    parser.add_argument("--breakdown", action="store_true",
+                        help="also time each walker-step phase (synchronized) and print a second table")
     args = parser.parse_args()
     config = load_config(args.config)
     torch.set_num_threads(1)
@@ -146,24 +194,34 @@ def main() -> None:
     print("| robot | worlds | backend | standalone raw steps/s | raw steps/s in the env's calls "
           "| env steps/s (walker MLP in loop) | env/raw |")
     print("| --- | --- | --- | --- | --- | --- | --- |")
+    breakdowns: dict[int, tuple[dict[str, float], float]] = {}
     for worlds in args.worlds:
         rows = _rows(config, args.robot, worlds)
+        models = _models(config, args.robot, rows, per_world=not args.warp)
+        env = _pushing_env(config, args.robot, rows, models, "warp" if args.warp else "mujoco", args.threads,
+                           "cuda:0" if args.warp else "cpu")
+        rate, inside = env_throughput(env, args.high_level_steps)
         if args.warp:
-            models = _models(config, args.robot, rows, per_world=False)
-            env, _, _ = env_throughput(config, args.robot, rows, models, "warp", args.threads, "cuda:0",
-                                       args.high_level_steps)
             standalone = raw_warp(models[0], worlds, config["simulation"]["decimation"], args.raw_steps // 4)
-            inside, raw = "-", standalone
+            inside_text, raw = "-", standalone
         else:
-            models = _models(config, args.robot, rows, per_world=True)
-            env, raw, pushing = env_throughput(config, args.robot, rows, models, "mujoco", args.threads, "cpu",
-                                               args.high_level_steps)
-            pushing.reset_all()
-            b = pushing.backend
+            env.reset_all()
+            b = env.backend
             standalone = raw_rollout(models, b.qpos.numpy(), b.ctrl.numpy(), args.threads, args.raw_steps)
-            inside = f"{raw:,.0f}"
-        print(f"| {args.robot} | {worlds} | {kind} | {standalone:,.0f} | {inside} | {env:,.0f} | {env / raw:.2f} |",
-              flush=True)
+            inside_text, raw = f"{inside:,.0f}", inside
+        if args.breakdown:
+            ms = step_breakdown(env, args.high_level_steps)
+            breakdowns[worlds] = ms, physics_steps(env, 1) / (1e-3 * ms["physics"])
+        print(f"| {args.robot} | {worlds} | {kind} | {standalone:,.0f} | {inside_text} | {rate:,.0f} "
+              f"| {rate / raw:.2f} |", flush=True)
+    if breakdowns:
+        print("\nms per high-level step, synchronized around each call (rest: task geometry, rewards, "
+              "resets, observations)\n")
+        phases = (*BREAKDOWN_PHASES, "rest", "total")
+        print("| worlds | " + " | ".join(phases) + " | physics steps/s in the env's states |")
+        print("| --- " * (len(phases) + 2) + "|")
+        for worlds, (ms, physics_rate) in breakdowns.items():
+            print(f"| {worlds} | " + " | ".join(f"{ms[p]:.2f}" for p in phases) + f" | {physics_rate:,.0f} |")
 
 
 if __name__ == "__main__":
