@@ -3,12 +3,20 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cache
 
 import torch
 
 from quadpush.envs.rotations import body_z_cos, quat_rotate_inverse, yaw_of
 
 GRAVITY_DIR = (0.0, 0.0, -1.0)
+
+
+@cache
+def _gravity(device: torch.device) -> torch.Tensor:
+    """GRAVITY_DIR on `device`, made once: a fresh tensor every walker step would be a
+    host-to-device copy on CUDA, which waits for the GPU's queue."""
+    return torch.tensor(GRAVITY_DIR, device=device)
 
 
 @dataclass
@@ -39,7 +47,7 @@ def read_robot_state(qpos: torch.Tensor, qvel: torch.Tensor) -> RobotState:
     """
     qpos, qvel = qpos.float(), qvel.float()
     quat = qpos[:, 3:7]
-    gravity = torch.tensor(GRAVITY_DIR, device=qpos.device).expand(qpos.shape[0], 3)
+    gravity = _gravity(qpos.device).expand(qpos.shape[0], 3)
     return RobotState(
         base_pos=qpos[:, 0:3],
         base_quat=quat,
