@@ -35,6 +35,13 @@ def test_resume_after_kill_continues_from_last_checkpoint(tmp_path):
     assert [p.name for p in checkpoints(tmp_path)][:2] == ["model_3.pt", "model_2.pt"]
 
 
+def test_a_resumed_run_spreads_its_fresh_worlds_over_the_episode(tmp_path):
+    _train(tmp_path, 2)
+    runner = _train(tmp_path, 3)  # a new process: its worlds all start at step 0
+    # one iteration of 4 steps later, from random episode steps rather than all from 0
+    assert int(runner.env.episode_length_buf.max()) > 4
+
+
 def test_corrupt_checkpoint_is_named_and_skipped(tmp_path, caplog):
     _train(tmp_path, 2)
     newest = checkpoints(tmp_path)[0]

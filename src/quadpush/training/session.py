@@ -59,7 +59,9 @@ def run_training(env: VecEnv, train_cfg: dict, iterations: int, log_dir: str | P
         if not first:
             runner.current_learning_iteration += 1  # learn() leaves it at its last iteration
         chunk_began = time.perf_counter()
-        runner.learn(steps, init_at_random_ep_len=resume is None and first)
+        # A process's worlds all start at step 0, resumed or not: spread their episodes once,
+        # or every world times out in the same iteration, over and over.
+        runner.learn(steps, init_at_random_ep_len=first)
         first = False
         remaining -= steps
         elapsed = time.perf_counter() - began
