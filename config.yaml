@@ -16,6 +16,13 @@ simulation:
   backend: mujoco
   device: cpu            # torch device of training/evaluation: cpu, or cuda:N with backend warp
   seed: 0
+  # Optional caps on the constraint solver's Newton and line-search iterations, for both
+  # backends (default: the Menagerie models' 100 and 50, which every shipped policy used).
+  # On a GPU every world of a batch iterates as long as its slowest one, so a cap of 10/10
+  # made Go1 pushing physics 1.33x faster at 4,096 worlds (docs/benchmarks.md). It changes
+  # the physics: retrain the walkers and policies with it.
+  # solver_iterations: 10
+  # ls_iterations: 10
 
 # Objects: procedural families, suites and their variant tables.
 objects:

@@ -82,3 +82,17 @@ def test_locomotion_scene_without_visuals_is_small():
     assert bare.nmesh < full.nmesh or full.nmesh == 0
     assert scene_layout(bare, "trunk").object_body is None
     assert len(scene_layout(bare, "trunk").foot_sensor_adr) == 4
+
+
+def test_solver_caps_from_config_reach_the_compiled_model_and_default_to_the_models_own():
+    from quadpush.cli import apply_overrides
+    from quadpush.config import load_config
+    from quadpush.scene import physics_options
+
+    config = load_config(REPO / "config.yaml")
+    default = build_scene("go1", visual=False, **physics_options(config["simulation"])).compile()
+    assert (default.opt.iterations, default.opt.ls_iterations) == (100, 50)  # Menagerie's
+    capped_cfg = apply_overrides(config, ["simulation.solver_iterations=10", "simulation.ls_iterations=8"])
+    capped = build_scene("go1", visual=False, **physics_options(capped_cfg["simulation"])).compile()
+    assert (capped.opt.iterations, capped.opt.ls_iterations) == (10, 8)
+    assert capped.opt.timestep == default.opt.timestep == config["simulation"]["timestep"]

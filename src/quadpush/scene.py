@@ -73,6 +73,12 @@ def _add_primitive_pair(spec: mujoco.MjSpec, kind: str) -> None:
         setattr(other, attr, getattr(active, attr))
 
 
+def physics_options(sim_cfg: dict) -> dict:
+    """build_scene's physics arguments from config.simulation."""
+    return {"colliders": sim_cfg["colliders"], "timestep": sim_cfg["timestep"],
+            "solver_iterations": sim_cfg.get("solver_iterations"), "ls_iterations": sim_cfg.get("ls_iterations")}
+
+
 def build_scene(
     robot: str,
     variant: ObjectVariant | None = None,
@@ -80,15 +86,22 @@ def build_scene(
     colliders: str = "primitive",
     timestep: float = 0.005,
     visual: bool = True,
+    solver_iterations: int | None = None,
+    ls_iterations: int | None = None,
 ) -> mujoco.MjSpec:
     """The spec of one world: `robot` on a floor with `variant`'s object and a goal marker.
 
     Without a variant the scene is for locomotion: robot and floor only. Box and cylinder
     variants get the primitive pair; mesh variants their convex parts. `visual=False`
     drops what only rendering needs (MuJoCo C worlds are one model each: keep them small).
+    `solver_iterations` / `ls_iterations` cap the constraint solver (None: the model's own).
     """
     spec = robot_spec(robot, colliders)
     spec.option.timestep = timestep
+    if solver_iterations is not None:
+        spec.option.iterations = solver_iterations
+    if ls_iterations is not None:
+        spec.option.ls_iterations = ls_iterations
     spec.visual.global_.offwidth = 1280
     spec.visual.global_.offheight = 720
     _add_floor(spec)

@@ -74,6 +74,8 @@ properties:
       backend: {enum: [mujoco, warp]}
       device: {type: string, pattern: "^(cpu|cuda(:[0-9]+)?)$"}
       seed: {type: integer, minimum: 0}
+      solver_iterations: {type: [integer, "null"], minimum: 1}
+      ls_iterations: {type: [integer, "null"], minimum: 1}
   objects:
     type: object
     additionalProperties: false

@@ -31,7 +31,7 @@ from quadpush.envs.pushing import EpisodePool, PushingEnv
 from quadpush.envs.robot_state import read_robot_state
 from quadpush.objects.variants import sample_variant_table
 from quadpush.robots.registry import get_robot
-from quadpush.scene import build_scene
+from quadpush.scene import build_scene, physics_options
 from quadpush.sim.backend import PhysicsBackend
 from quadpush.sim.factory import make_backend
 from quadpush.sim.mujoco_backend import CONTROL_SPEC, STATE_SPEC
@@ -53,8 +53,7 @@ def _rows(config: dict, robot: str, n: int):
 
 
 def _models(config: dict, robot: str, rows, per_world: bool):
-    spec = build_scene(robot, rows[0], colliders=config["simulation"]["colliders"],
-                       timestep=config["simulation"]["timestep"], visual=False)
+    spec = build_scene(robot, rows[0], visual=False, **physics_options(config["simulation"]))
     return [spec.compile() for _ in rows] if per_world else [spec.compile()]
 
 

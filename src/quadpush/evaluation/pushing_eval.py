@@ -26,7 +26,7 @@ from quadpush.envs.rotations import yaw_quat
 from quadpush.objects.decompose import Prototype
 from quadpush.objects.variants import ObjectVariant
 from quadpush.robots.registry import get_robot
-from quadpush.scene import build_scene
+from quadpush.scene import build_scene, physics_options
 from quadpush.sim.factory import make_backend
 from quadpush.sim.object_params import batch_from_mesh_variants, batch_from_variants
 
@@ -39,7 +39,7 @@ def eval_env(robot: str, rows: Sequence[ObjectVariant], prototypes: Mapping[str,
              sim_cfg: dict, pushing_cfg: dict, walker_cfg: dict, size_scale: float, threads: int) -> PushingEnv:
     """One world per row on MuJoCo C: a primitive-pair model per world, or each mesh row's own scene."""
     cfg = get_robot(robot)
-    common = {"colliders": sim_cfg["colliders"], "timestep": sim_cfg["timestep"], "visual": False}
+    common = {**physics_options(sim_cfg), "visual": False}
     if rows[0].kind == "mesh":
         models = [build_scene(robot, r, prototypes[r.prototype], **common).compile() for r in rows]
         objects = batch_from_mesh_variants(rows, prototypes)

@@ -12,7 +12,7 @@ from quadpush.envs.pushing import EpisodePool, PushingEnv
 from quadpush.objects.families import PRIMITIVE_FAMILIES, robot_scales
 from quadpush.objects.variants import sample_variant_table
 from quadpush.robots.registry import get_robot
-from quadpush.scene import build_scene
+from quadpush.scene import build_scene, physics_options
 from quadpush.sim.factory import make_backend
 from quadpush.sim.object_params import batch_from_variants
 from quadpush.training.distributed import current_rank
@@ -36,7 +36,7 @@ def pushing_env(robot_name: str, walker_path: str | Path, cfg: dict, num_envs: i
     pushing, walker, objects and simulation sections."""
     sim, robot = cfg["simulation"], get_robot(robot_name)
     rows = training_pool(cfg["objects"], robot_name, cfg["pushing"]["train_pool_size"], sim["seed"])
-    spec = build_scene(robot_name, rows[0], colliders=sim["colliders"], timestep=sim["timestep"], visual=False)
+    spec = build_scene(robot_name, rows[0], visual=False, **physics_options(sim))
     models = [spec.compile() for _ in range(num_envs)] if sim["backend"] == "mujoco" else [spec.compile()]
     backend = make_backend(sim["backend"], models, num_envs, robot.base_body, sim["decimation"], threads=threads,
                            device=device)

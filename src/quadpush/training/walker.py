@@ -7,7 +7,7 @@ from pathlib import Path
 
 from quadpush.envs.locomotion import LocomotionEnv
 from quadpush.robots.registry import get_robot
-from quadpush.scene import build_scene
+from quadpush.scene import build_scene, physics_options
 from quadpush.sim.factory import make_backend
 from quadpush.training.distributed import current_rank
 from quadpush.training.ppo_config import runner_config
@@ -20,8 +20,7 @@ OBS_GROUPS = {"actor": ["policy"], "critic": ["policy"]}
 def walker_env(robot_name: str, walker_cfg: dict, sim_cfg: dict, num_envs: int, threads: int, seed: int,
                device: str = "cuda:0") -> LocomotionEnv:
     robot = get_robot(robot_name)
-    model = build_scene(robot_name, colliders=sim_cfg["colliders"], timestep=sim_cfg["timestep"],
-                        visual=False).compile()
+    model = build_scene(robot_name, visual=False, **physics_options(sim_cfg)).compile()
     backend = make_backend(sim_cfg["backend"], [model], num_envs, robot.base_body, sim_cfg["decimation"],
                            threads=threads, device=device)
     return LocomotionEnv(backend, robot, model, walker_cfg, seed=seed)
