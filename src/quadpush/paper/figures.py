@@ -34,11 +34,13 @@ STYLE = {
 }
 ROBOT_NAMES = {"go1": "Go1", "anymal_c": "ANYmal-C", "spot": "Spot"}
 PALETTE = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b")
-# (metrics.csv column, panel title, y label, factor to the plotted unit)
+# (metrics.csv column, panel title, y label, factor to the plotted unit, y scale). The
+# position error is drawn on a log axis: an iteration whose episodes include an object
+# launched by a solver failure averages to metres or more and would flatten the rest.
 CURVES = (
-    ("Train/mean_reward", "Total reward", "mean episode return", 1.0),
-    ("task/final_position_error", "Object-to-goal position error", r"$e_\mathrm{pos}$ [m]", 1.0),
-    ("task/final_yaw_error", "Yaw error", r"$e_\psi$ [deg]", 180.0 / math.pi),
+    ("Train/mean_reward", "Total reward", "mean episode return", 1.0, "linear"),
+    ("task/final_position_error", "Object-to-goal position error", r"$e_\mathrm{pos}$ [m]", 1.0, "log"),
+    ("task/final_yaw_error", "Yaw error", r"$e_\psi$ [deg]", 180.0 / math.pi, "linear"),
 )
 SMOOTH_POINTS = 50  # long runs are drawn as a moving average over ~1/50 of the run, raw faint behind
 # Figure 4's rows: ErrorSample field, y label, and where its log axis starts (a final
@@ -111,10 +113,10 @@ def figure3(teacher: Mapping[str, str | Path], student: Mapping[str, str | Path]
             for metrics, style, offset in runs:
                 if not metrics:
                     continue
-                for ax, (column, _, _, factor) in zip(axes, CURVES, strict=True):
+                for ax, (column, _, _, factor, _) in zip(axes, CURVES, strict=True):
                     markers |= _plot_curve(ax, *_curve(metrics, column, factor, offset), colors[robot], style)
-        for ax, (_, title, ylabel, _) in zip(axes, CURVES, strict=True):
-            ax.set(title=title, xlabel="training iteration", ylabel=ylabel)
+        for ax, (_, title, ylabel, _, yscale) in zip(axes, CURVES, strict=True):
+            ax.set(title=title, xlabel="training iteration", ylabel=ylabel, yscale=yscale)
             ax.xaxis.set_major_locator(MaxNLocator(nbins=5, integer=True))
         marker = {"marker": "o", "markersize": 3} if markers else {}
         handles = [Line2D([], [], color=colors[r], label=display_name(r)) for r in teacher]
