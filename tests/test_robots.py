@@ -121,6 +121,13 @@ def test_robot_spec_returns_independent_copies():
 
 
 @pytest.mark.parametrize("name", ROBOTS)
+def test_every_robot_integrates_with_euler(name):
+    # Spot's Menagerie model asks for implicitfast, which blows up in contact with a
+    # pushed object; the registry overrides it (Go1 and ANYmal-C use Euler already).
+    assert floor_model(name, "primitive").opt.integrator == mujoco.mjtIntegrator.mjINT_EULER
+
+
+@pytest.mark.parametrize("name", ROBOTS)
 def test_spec_has_servos_named_feet_and_no_keyframes(name):
     cfg = get_robot(name)
     model = floor_model(name, "original")

@@ -19,7 +19,7 @@ import torch
 from quadpush import rule_params
 from quadpush.benchmarks.sim_throughput import accumulate_seconds
 from quadpush.config import load_config
-from quadpush.evaluation.pushing_eval import eval_env, load_policy, rollout_rows
+from quadpush.evaluation.pushing_eval import load_policy, rollout_rows, shipped_walker, walker_env
 from quadpush.objects.variants import sample_variant_table
 from quadpush.training.session import torch_threads
 
@@ -37,10 +37,8 @@ def main() -> None:
     cfg = rule_params.evaluation_params(config, args.robot)
     torch_threads("mujoco", args.threads)
     rows = sample_variant_table(config["objects"], args.robot, "id", args.family, args.rows, config["simulation"]["seed"])
-    walker = torch.jit.load(args.walker or f"assets/pretrained/{args.robot}/walker/policy.pt", map_location="cpu").eval()
     began = time.perf_counter()
-    env = eval_env(args.robot, rows, {}, walker, cfg["simulation"], cfg["pushing"], cfg["walker"],
-                   cfg["robot_scale"]["size_scale"], args.threads)
+    env = walker_env(args.robot, rows, {}, args.walker or shipped_walker(args.robot), cfg, args.threads)
     built = time.perf_counter() - began
     if args.policy:
         policy = load_policy(args.policy[0], args.policy[1], env.device)

@@ -19,7 +19,7 @@ import torch
 from quadpush import rule_params
 from quadpush.config import load_config
 from quadpush.envs.rotations import rotate_planar
-from quadpush.evaluation.pushing_eval import eval_env
+from quadpush.evaluation.pushing_eval import shipped_walker, walker_env
 from quadpush.objects.variants import sample_variant_table
 
 
@@ -39,9 +39,7 @@ def blown_up_worlds(config: dict, robot: str, worlds: int, noise: float, max_spe
     half = worlds // 2
     rows = (sample_variant_table(config["objects"], robot, "id", "cuboid", half, seed)
             + sample_variant_table(config["objects"], robot, "id", "cylinder", worlds - half, seed))
-    walker = torch.jit.load(f"assets/pretrained/{robot}/walker/policy.pt", map_location="cpu").eval()
-    env = eval_env(robot, rows, {}, walker, cfg["simulation"], cfg["pushing"], cfg["walker"],
-                   cfg["robot_scale"]["size_scale"], threads)
+    env = walker_env(robot, rows, {}, shipped_walker(robot), cfg, threads)
     gen = torch.Generator().manual_seed(seed)
     v = env.backend.layout.object_qvel
     ended = torch.zeros(worlds, dtype=torch.bool)

@@ -159,10 +159,22 @@ def cell_env(robot: str, rows: Sequence[ObjectVariant], prototypes: Mapping[str,
     from quadpush.training.session import torch_threads
 
     torch_threads("mujoco", threads)
-    walker = torch.jit.load(str(walker_path), map_location="cpu").eval()
-    env = eval_env(robot, rows, prototypes, walker, cfg["simulation"], cfg["pushing"], cfg["walker"],
-                   cfg["robot_scale"]["size_scale"], threads)
+    env = walker_env(robot, rows, prototypes, walker_path, cfg, threads)
     return env, load_policy(policy_kind, policy_path, env.device)
+
+
+def shipped_walker(robot: str) -> Path:
+    """The walker shipped for `robot`, relative to the repository root (benchmarks run there)."""
+    return Path("assets/pretrained") / robot / "walker" / "policy.pt"
+
+
+def walker_env(robot: str, rows: Sequence[ObjectVariant], prototypes: Mapping[str, Prototype],
+               walker_path: str | Path, cfg: Mapping, threads: int = 1) -> PushingEnv:
+    """The evaluation env of `rows` on the frozen walker exported at `walker_path`
+    (`cfg` as in `cell_env`)."""
+    walker = torch.jit.load(str(walker_path), map_location="cpu").eval()
+    return eval_env(robot, rows, prototypes, walker, cfg["simulation"], cfg["pushing"], cfg["walker"],
+                    cfg["robot_scale"]["size_scale"], threads)
 
 
 def evaluate_cell(robot: str, policy_kind: str, policy_path: str | Path, walker_path: str | Path,

@@ -57,6 +57,8 @@ def _prepared_spec(name: str, colliders: str) -> mujoco.MjSpec:
         spec.delete(key)
     _name_feet(spec, cfg)
     _set_servos(spec, cfg)
+    if cfg.integrator is not None:
+        spec.option.integrator = getattr(mujoco.mjtIntegrator, f"mjINT_{cfg.integrator.upper()}")
     if colliders == "primitive":
         replace_mesh_colliders(spec)
     return spec
