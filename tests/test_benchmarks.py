@@ -23,3 +23,17 @@ def test_step_breakdown_times_every_phase_inside_the_step_and_restores_the_env_m
     assert ms["rest"] > 0.0
     assert sum(ms[p] for p in (*sim_throughput.BREAKDOWN_PHASES, "rest")) == pytest.approx(ms["total"])
     assert pushing_module.read_robot_state is read_robot_state
+
+
+def test_push_stability_finds_no_blow_up_on_go1_and_flags_every_world_past_its_thresholds(monkeypatch):
+    from quadpush.benchmarks.push_stability import blown_up_worlds
+
+    monkeypatch.chdir(REPO)  # the benchmark loads the shipped walker from the repository root
+    config = load_config(REPO / "config.yaml")
+    config["pushing"]["episode_s"] = 1.0  # 10 high-level steps
+    blown, rows = blown_up_worlds(config, "go1", 4, noise=0.5, max_speed=10.0, max_error=20.0, threads=1)
+    assert [row.kind for row in rows] == ["box", "box", "cylinder", "cylinder"]
+    assert blown == {}
+    # a negative speed threshold counts every world, at the first step
+    blown, _ = blown_up_worlds(config, "go1", 4, noise=0.5, max_speed=-1.0, max_error=20.0, threads=1)
+    assert blown == {0: 0, 1: 0, 2: 0, 3: 0}
