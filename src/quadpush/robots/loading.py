@@ -57,8 +57,12 @@ def _prepared_spec(name: str, colliders: str) -> mujoco.MjSpec:
         spec.delete(key)
     _name_feet(spec, cfg)
     _set_servos(spec, cfg)
-    if cfg.integrator is not None:
-        spec.option.integrator = getattr(mujoco.mjtIntegrator, f"mjINT_{cfg.integrator.upper()}")
+    # Euler for every robot. Menagerie's Spot asks for implicitfast, which in contact with a
+    # pushed object fails ("inertia matrix too close to singular", then NaN accelerations)
+    # and launches the object: 6 of 64 scripted pushes, against 0 of 64 with Euler
+    # (python -m quadpush.benchmarks.push_stability; docs/benchmarks.md). Go1 and ANYmal-C
+    # use Euler in Menagerie already.
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_EULER
     if colliders == "primitive":
         replace_mesh_colliders(spec)
     return spec

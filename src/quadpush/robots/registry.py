@@ -31,7 +31,6 @@ class RobotConfig:
     lin_vel_y: tuple[float, float]
     ang_vel_z: tuple[float, float]
     front_reach: float  # r_c: base origin to front-most collision point, in the base's heading [m]
-    integrator: str | None = None  # MuJoCo integrator name (e.g. "euler"); None keeps Menagerie's
 
 
 def _legs(prefixes: tuple[str, ...], suffixes: tuple[str, ...]) -> tuple[str, ...]:
@@ -109,12 +108,7 @@ ANYMAL_C = RobotConfig(
 #   IsaacLab's pose (hy 0.9 front / 1.1 hind, kn -1.5) leaves the base pitched.
 # - kp 300, action scale 0.3: MuJoCo Playground Spot. kd 5: damping ratio 0.4 on hip-y
 #   (0.15 kg m^2) to 1.2 on the knee (0.015 kg m^2); dt * kd / I = 1.6 < 2 keeps it stable
-#   with Euler.
-# - Integrator: Euler instead of Menagerie's implicitfast. In contact with a pushed object
-#   implicitfast fails ("inertia matrix too close to singular", then NaN accelerations)
-#   and launches the object: 6 of 64 scripted pushes, against 0 of 64 with Euler
-#   (python -m quadpush.benchmarks.push_stability; docs/benchmarks.md). Go1 and ANYmal-C
-#   use Euler in Menagerie already.
+#   with Euler (every robot integrates with Euler: `quadpush.robots.loading`).
 #   IsaacLab's kp 60 / kd 1.5 relies on its remotized knee model: here the robot folds.
 # - Effort: Menagerie Spot has no forcerange; IsaacLab SPOT_CFG hip limit 45 N m and the
 #   peak (113 N m) of its knee torque lookup table.
@@ -140,7 +134,6 @@ SPOT = RobotConfig(
     lin_vel_y=(-1.0, 1.0),
     ang_vel_z=(-1.5, 1.5),
     front_reach=0.452,
-    integrator="euler",
 )
 
 ROBOTS: dict[str, RobotConfig] = {robot.name: robot for robot in (GO1, ANYMAL_C, SPOT)}
