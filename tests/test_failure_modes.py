@@ -1,0 +1,59 @@
+"""Position and yaw scored apart (quadpush.paper.failure_modes) on hand-built records."""
+
+import csv
+import math
+from pathlib import Path
+
+import pytest
+
+from quadpush.paper.failure_modes import failure_modes, initial_yaw_offset, main
+from quadpush.paper.scoring import Criterion
+
+C1 = Criterion("C1", 0.15, 15.0)
+REPO = Path(__file__).resolve().parents[1]
+
+
+def record(position: float, yaw_deg: float, offset_deg: float, early: bool = False) -> dict:
+    return {"final_position_error": position, "final_yaw_error": math.radians(yaw_deg), "early_termination": early,
+            "fell": early, "yaw": 3.0, "goal_yaw": 3.0 + math.radians(offset_deg), "steps": 200, "episode_s": 20.0}
+
+
+RECORDS = [
+    record(0.05, 5.0, 10.0),     # success; yaw error shrank
+    record(0.05, 40.0, 10.0),    # position inside, yaw outside and grown
+    record(0.50, 5.0, 20.0),     # yaw inside, position outside
+    record(0.05, 5.0, 30.0, early=True),  # inside at the end but terminated early: counts for neither
+]
+
+
+def test_initial_yaw_offset_wraps_across_pi():
+    assert initial_yaw_offset({"yaw": math.pi - 0.1, "goal_yaw": -math.pi + 0.1}) == pytest.approx(0.2)
+
+
+def test_failure_modes_splits_position_and_yaw():
+    modes = failure_modes("go1/teacher/id/cuboid", RECORDS, C1)
+    assert modes.episodes == 4
+    assert modes.success == 25.0
+    assert modes.position_inside == 50.0
+    assert modes.yaw_inside == 50.0
+    assert modes.early_terminations == 25.0
+    assert modes.initial_yaw_offset_median == pytest.approx(15.0)
+    assert modes.final_yaw_error_median == pytest.approx(5.0)
+    assert modes.yaw_error_grew == 25.0
+
+
+def test_main_prints_one_row_per_cell(tmp_path, capsys):
+    cell = tmp_path / "go1" / "teacher" / "id" / "cuboid"
+    cell.mkdir(parents=True)
+    with (cell / "records.csv").open("w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(RECORDS[0]))
+        writer.writeheader()
+        writer.writerows(RECORDS)
+    main([str(tmp_path), "--criterion", "C1", "--config", str(REPO / "config.yaml")])
+    rows = [line for line in capsys.readouterr().out.splitlines() if line.startswith("| go1/")]
+    assert rows == ["| go1/teacher/id/cuboid | 4 | 25.0% | 50.0% | 50.0% | 25.0% | 15.0 deg | 5.0 deg | 25.0% |"]
+
+
+def test_main_names_an_unknown_criterion(tmp_path):
+    with pytest.raises(SystemExit):
+        main([str(tmp_path), "--criterion", "C9", "--config", str(REPO / "config.yaml")])
