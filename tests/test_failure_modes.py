@@ -54,6 +54,7 @@ def test_main_prints_one_row_per_cell(tmp_path, capsys):
     assert rows == ["| go1/teacher/id/cuboid | 4 | 25.0% | 50.0% | 50.0% | 25.0% | 15.0 deg | 5.0 deg | 25.0% |"]
 
 
-def test_main_names_an_unknown_criterion(tmp_path):
+def test_main_names_an_unknown_criterion(tmp_path, capsys):
     with pytest.raises(SystemExit):
         main([str(tmp_path), "--criterion", "C9", "--config", str(REPO / "config.yaml")])
+    assert "unknown criterion 'C9'" in capsys.readouterr().err

@@ -44,7 +44,10 @@ def initial_yaw_offset(record: Mapping) -> float:
 
 
 def failure_modes(cell: str, records: Sequence[Mapping], criterion: Criterion) -> FailureModes:
-    ran = [r for r in records if not r["early_termination"]]
+    """Each half is scored by the success rule with the other tolerance lifted, so an
+    episode that ended early counts for neither, as in Table III."""
+    position_only = Criterion(criterion.name, criterion.position, math.inf)
+    yaw_only = Criterion(criterion.name, math.inf, criterion.yaw_deg)
     n = len(records)
 
     def percent(count: int) -> float:
@@ -54,9 +57,9 @@ def failure_modes(cell: str, records: Sequence[Mapping], criterion: Criterion) -
         cell=cell,
         episodes=n,
         success=percent(sum(succeeded(r, criterion) for r in records)),
-        position_inside=percent(sum(r["final_position_error"] < criterion.position for r in ran)),
-        yaw_inside=percent(sum(r["final_yaw_error"] < criterion.yaw for r in ran)),
-        early_terminations=percent(n - len(ran)),
+        position_inside=percent(sum(succeeded(r, position_only) for r in records)),
+        yaw_inside=percent(sum(succeeded(r, yaw_only) for r in records)),
+        early_terminations=percent(sum(bool(r["early_termination"]) for r in records)),
         initial_yaw_offset_median=math.degrees(statistics.median(initial_yaw_offset(r) for r in records)),
         final_yaw_error_median=math.degrees(statistics.median(r["final_yaw_error"] for r in records)),
         yaw_error_grew=percent(sum(r["final_yaw_error"] > initial_yaw_offset(r) for r in records)),
