@@ -1,4 +1,5 @@
-"""The throughput benchmark's step breakdown on the MuJoCo C backend, 4 Go1 worlds."""
+"""The benchmarks at tiny scale on the MuJoCo C backend: throughput breakdown, push stability,
+reference pushers."""
 
 from __future__ import annotations
 
@@ -37,3 +38,19 @@ def test_push_stability_finds_no_blow_up_on_go1_and_flags_every_world_past_its_t
     # a negative speed threshold counts every world, at the first step
     blown, _ = blown_up_worlds(config, "go1", 4, noise=0.5, max_speed=-1.0, max_error=20.0, threads=1)
     assert blown == {0: 0, 1: 0, 2: 0, 3: 0}
+
+
+def test_reference_still_controller_leaves_the_yaw_offset_and_unknown_controllers_are_refused(monkeypatch):
+    from quadpush.benchmarks.reference_pushers import controller_records
+    from quadpush.paper.failure_modes import initial_yaw_offset
+
+    monkeypatch.chdir(REPO)  # the benchmark loads the shipped walker from the repository root
+    config = load_config(REPO / "config.yaml")
+    config["pushing"]["episode_s"] = 1.0  # 10 high-level steps
+    records = controller_records(config, "go1", "id", "cuboid", 2, "still", threads=1)
+    assert len(records) == 2
+    for record in records:  # a robot that stands still leaves its object where it started
+        assert record["final_yaw_error"] == pytest.approx(initial_yaw_offset(record), abs=1e-3)
+        assert not record["early_termination"]
+    with pytest.raises(ValueError, match="unknown controller 'spin'"):
+        controller_records(config, "go1", "id", "cuboid", 2, "spin", threads=1)

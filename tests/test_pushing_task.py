@@ -9,42 +9,13 @@ import pytest
 import torch
 
 from quadpush import rule_params
+from quadpush.benchmarks.reference_pushers import scripted_command
 from quadpush.config import load_config
-from quadpush.envs.pushing import PushingEnv
-from quadpush.envs.rotations import wrap_angle
 from quadpush.evaluation.pushing_eval import eval_env, rollout_rows
 from quadpush.objects.variants import sample_variant_table
 from snakemake_helpers import REPO
 
 WORLDS = 16
-PUSH_SPEED = 0.5  # [m/s]
-STANDOFF = 0.15  # [m] beyond the contact distance, where the robot lines up behind the object
-LINE_UP = 0.35  # [m] from the standoff point: close enough to push
-LATERAL_TOLERANCE = 0.12  # [m] off the object-goal line: still pushing
-ARRIVED = 0.08  # [m] object this close to the goal: stop
-
-
-def scripted_command(env: PushingEnv) -> torch.Tensor:
-    """(N, 3) body-frame [vx, vy, wz]: walk to the point behind the object on the goal line,
-    face the goal, then push along the line while correcting lateral drift."""
-    geo = env.geo
-    line = geo.goal_xy - geo.object_xy
-    line = line / line.norm(dim=-1, keepdim=True).clamp(min=1e-6)
-    normal = torch.stack([-line[:, 1], line[:, 0]], -1)
-    standoff = geo.object_xy - line * (env.contact_distance[:, None] + STANDOFF)
-    to_standoff = standoff - geo.robot_xy
-    gap = to_standoff.norm(dim=-1)
-    relative = geo.robot_xy - geo.object_xy
-    lateral = (relative * normal).sum(-1)
-    pushing = ((relative * line).sum(-1) < 0) & (lateral.abs() < LATERAL_TOLERANCE) & (gap < LINE_UP)
-    approach = to_standoff / gap[:, None].clamp(min=1e-6) * gap.clamp(max=0.6)[:, None]
-    push = PUSH_SPEED * line - 2.0 * lateral[:, None] * normal
-    world = torch.where(pushing[:, None], push, approach)
-    world = torch.where((geo.d_bg < ARRIVED)[:, None], torch.zeros_like(world), world)
-    cos, sin = torch.cos(geo.robot_yaw), torch.sin(geo.robot_yaw)
-    heading_error = wrap_angle(torch.atan2(line[:, 1], line[:, 0]) - geo.robot_yaw)
-    return torch.stack([cos * world[:, 0] + sin * world[:, 1], -sin * world[:, 0] + cos * world[:, 1],
-                        1.5 * heading_error], -1)
 
 
 def _episodes(controller: str) -> tuple[torch.Tensor, torch.Tensor]:
