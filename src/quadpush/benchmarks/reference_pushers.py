@@ -37,25 +37,26 @@ STANDOFF = 0.15  # [m] beyond the contact distance, where the robot lines up beh
 LINE_UP = 0.35  # [m] from the standoff point: close enough to push
 LATERAL_TOLERANCE = 0.12  # [m] off the object-goal line: still pushing
 ARRIVED = 0.08  # [m] object this close to the goal: stop
-# Steering: contact offset per radian of yaw error, and its cap. Picked on 64 Go1 ID cuboids
-# among gains 0.3-4 m/rad and caps 0.1-0.3 m (docs/benchmarks.md, "Reference pushers").
+# Steering defaults: contact offset per radian of yaw error, and its cap. Picked on 64 Go1 ID
+# cuboids with --steer-gain/--steer-cap among gains 0.3-4 m/rad and caps 0.1-0.3 m
+# (docs/benchmarks.md, "Reference pushers").
 STEER_GAIN = 2.0  # [m/rad]
 STEER_CAP = 0.2  # [m]
-CONTROLLERS = {"still": None, "scripted": 0.0, "steering": STEER_GAIN}  # name: steer gain
+CONTROLLERS = ("still", "scripted", "steering")
 
 
-def scripted_command(env: PushingEnv, steer_gain: float = 0.0) -> torch.Tensor:
+def scripted_command(env: PushingEnv, steer_gain: float = 0.0, steer_cap: float = STEER_CAP) -> torch.Tensor:
     """(N, 3) body-frame [vx, vy, wz]: walk to the point behind the object on the goal line,
     face the goal, then push along the line while correcting lateral drift.
 
     With `steer_gain` > 0 the robot pushes beside the object's centre instead, by
-    -steer_gain * yaw error (capped at STEER_CAP): a push right of the centre turns the
+    -steer_gain * yaw error (at most steer_cap): a push right of the centre turns the
     object counter-clockwise, so the object turns toward its goal yaw on the way."""
     geo = env.geo
     line = geo.goal_xy - geo.object_xy
     line = line / line.norm(dim=-1, keepdim=True).clamp(min=1e-6)
     normal = torch.stack([-line[:, 1], line[:, 0]], -1)  # left of the push direction
-    offset = (-steer_gain * geo.yaw_error).clamp(-STEER_CAP, STEER_CAP)
+    offset = (-steer_gain * geo.yaw_error).clamp(-steer_cap, steer_cap)
     contact = geo.object_xy + offset[:, None] * normal
     standoff = contact - line * (env.contact_distance[:, None] + STANDOFF)
     to_standoff = standoff - geo.robot_xy
@@ -74,15 +75,18 @@ def scripted_command(env: PushingEnv, steer_gain: float = 0.0) -> torch.Tensor:
 
 
 def controller_records(config: dict, robot: str, suite: str, family: str, episodes: int, controller: str,
-                       threads: int, seed: int = 0) -> list[dict]:
-    """Evaluation records of `episodes` sampled rows of (suite, family), one per world."""
+                       threads: int, seed: int = 0, steer_gain: float = STEER_GAIN,
+                       steer_cap: float = STEER_CAP) -> list[dict]:
+    """Evaluation records of `episodes` sampled rows of (suite, family), one per world;
+    the steer settings apply to the `steering` controller only."""
     if controller not in CONTROLLERS:
-        raise ValueError(f"unknown controller {controller!r}; choose from {sorted(CONTROLLERS)}")
+        raise ValueError(f"unknown controller {controller!r}; choose from {CONTROLLERS}")
     rows = sample_variant_table(config["objects"], robot, suite, family, episodes, seed)
     env = walker_env(robot, rows, {}, shipped_walker(robot), rule_params.evaluation_params(config, robot), threads)
-    gain = CONTROLLERS[controller]
     still = torch.zeros(episodes, 3)
-    records, _, _ = rollout_rows(env, lambda obs: still if gain is None else scripted_command(env, gain))
+    gain = steer_gain if controller == "steering" else 0.0
+    records, _, _ = rollout_rows(env, lambda obs: still if controller == "still" else
+                                 scripted_command(env, gain, steer_cap))
     return records
 
 
@@ -94,6 +98,8 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--family", default="cuboid", choices=["cuboid", "cylinder"])
     parser.add_argument("--episodes", type=int, default=64)
     parser.add_argument("--criterion", default="C1", help="a criterion of config.yaml's evaluation.criteria")
+    parser.add_argument("--steer-gain", type=float, default=STEER_GAIN, help="[m/rad] steering contact offset")
+    parser.add_argument("--steer-cap", type=float, default=STEER_CAP, help="[m] largest steering contact offset")
     parser.add_argument("--threads", type=int, default=2)
     args = parser.parse_args(argv)
     config = load_config(args.config)
@@ -104,7 +110,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     rows: list[FailureModes] = []
     for controller in CONTROLLERS:
         records = controller_records(config, args.robot, args.suite, args.family, args.episodes, controller,
-                                     args.threads)
+                                     args.threads, steer_gain=args.steer_gain, steer_cap=args.steer_cap)
         rows.append(failure_modes(f"{args.robot}/{controller}/{args.suite}/{args.family}", records,
                                   criteria[args.criterion]))
     print(markdown(rows, criteria[args.criterion]))
