@@ -4,6 +4,7 @@ reference pushers."""
 from __future__ import annotations
 
 import pytest
+import torch
 
 from quadpush.benchmarks import sim_throughput
 from quadpush.config import load_config
@@ -47,8 +48,12 @@ def test_reference_still_controller_leaves_the_yaw_offset_and_unknown_controller
     monkeypatch.chdir(REPO)  # the benchmark loads the shipped walker from the repository root
     config = load_config(REPO / "config.yaml")
     config["pushing"]["episode_s"] = 1.0  # 10 high-level steps
-    records = controller_records(config, "go1", "id", "cuboid", 2, "still", threads=1)
+    records, sums = controller_records(config, "go1", "id", "cuboid", 2, "still", threads=1)
     assert len(records) == 2
+    # the return is the sum of its terms, and standing far from the goal costs
+    terms = sum(total for name, total in sums.items() if name != "return")
+    assert torch.allclose(sums["return"], terms, atol=1e-4)
+    assert (sums["extrinsic"] < 0).all()
     for record in records:  # a robot that stands still leaves its object where it started
         assert record["final_yaw_error"] == pytest.approx(initial_yaw_offset(record), abs=1e-3)
         assert not record["early_termination"]

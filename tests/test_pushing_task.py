@@ -9,9 +9,9 @@ import pytest
 import torch
 
 from quadpush import rule_params
-from quadpush.benchmarks.reference_pushers import scripted_command
+from quadpush.benchmarks.reference_pushers import rollout_with_returns, scripted_command
 from quadpush.config import load_config
-from quadpush.evaluation.pushing_eval import eval_env, rollout_rows
+from quadpush.evaluation.pushing_eval import eval_env
 from quadpush.objects.variants import sample_variant_table
 from snakemake_helpers import REPO
 
@@ -25,20 +25,9 @@ def _episodes(controller: str) -> tuple[torch.Tensor, torch.Tensor]:
     rows = sample_variant_table(config["objects"], "go1", "id", "cuboid", WORLDS, 0)
     walker = torch.jit.load(str(REPO / "assets/pretrained/go1/walker/policy.pt")).eval()
     env = eval_env("go1", rows, {}, walker, cfg["simulation"], cfg["pushing"], cfg["walker"], 1.0, threads=2)
-    returns = torch.zeros(WORLDS)
-    running = torch.ones(WORLDS, dtype=torch.bool)
-    step = env.step
-
-    def counted_step(actions: torch.Tensor):
-        obs, rewards, dones, extras = step(actions)
-        returns.add_(rewards * running)
-        running.logical_and_(~dones)
-        return obs, rewards, dones, extras
-
-    env.step = counted_step
     still = torch.zeros(WORLDS, 3)
-    records, _, _ = rollout_rows(env, lambda obs: scripted_command(env) if controller == "scripted" else still)
-    return torch.tensor([r["final_position_error"] for r in records]), returns
+    records, sums = rollout_with_returns(env, lambda obs: scripted_command(env) if controller == "scripted" else still)
+    return torch.tensor([r["final_position_error"] for r in records]), sums["return"]
 
 
 @pytest.fixture(scope="module")

@@ -11,7 +11,8 @@ Three references for the learned policies, on the robot's shipped walker and the
 - `steering`: the same, pushing beside the object's centre in proportion to the yaw error,
   so the push turns the object toward its goal yaw.
 Prints one `failure_modes` row per controller: how often the position and the yaw end
-inside the criterion, and how the final yaw error compares with the start's offset. The
+inside the criterion, and how the final yaw error compares with the start's offset; then
+the Table II return each controller earns, term by term, under config.yaml's reward. The
 scripted pusher shows how much a push through the centre turns the object in this
 physics; the steering one, that this walker can turn it where it should go.
 """
@@ -19,7 +20,7 @@ physics; the steering one, that this walker can turn it where it should go.
 from __future__ import annotations
 
 import argparse
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import torch
 
@@ -74,20 +75,48 @@ def scripted_command(env: PushingEnv, steer_gain: float = 0.0, steer_cap: float 
                         1.5 * heading_error], -1)
 
 
+def rollout_with_returns(env: PushingEnv, policy: Callable) -> tuple[list[dict], dict[str, torch.Tensor]]:
+    """Evaluation records, and per world the sum over its first episode of each reward term
+    (weighted, as PPO sees it) and of all of them ("return")."""
+    n = env.num_envs
+    running = torch.ones(n, dtype=torch.bool)
+    sums: dict[str, torch.Tensor] = {}
+    rewards_of, step = env._rewards, env.step
+
+    def summed_rewards(terminated: torch.Tensor) -> torch.Tensor:
+        before = {name: total.clone() for name, total in env.episode_sums.items()}
+        rewards = rewards_of(terminated)
+        for name, total in env.episode_sums.items():
+            sums[name] = sums.get(name, torch.zeros(n)) + (total - before.get(name, 0.0)) * running
+        sums["return"] = sums.get("return", torch.zeros(n)) + rewards * running
+        return rewards
+
+    def counted_step(actions: torch.Tensor):
+        out = step(actions)
+        running.logical_and_(~out[2])
+        return out
+
+    env._rewards, env.step = summed_rewards, counted_step  # instance attributes over the methods
+    try:
+        records, _, _ = rollout_rows(env, policy)
+    finally:
+        del env._rewards, env.step
+    return records, sums
+
+
 def controller_records(config: dict, robot: str, suite: str, family: str, episodes: int, controller: str,
                        threads: int, seed: int = 0, steer_gain: float = STEER_GAIN,
-                       steer_cap: float = STEER_CAP) -> list[dict]:
-    """Evaluation records of `episodes` sampled rows of (suite, family), one per world;
-    the steer settings apply to the `steering` controller only."""
+                       steer_cap: float = STEER_CAP) -> tuple[list[dict], dict[str, torch.Tensor]]:
+    """Records and reward sums (`rollout_with_returns`) of `episodes` sampled rows of
+    (suite, family), one per world; the steer settings apply to `steering` only."""
     if controller not in CONTROLLERS:
         raise ValueError(f"unknown controller {controller!r}; choose from {CONTROLLERS}")
     rows = sample_variant_table(config["objects"], robot, suite, family, episodes, seed)
     env = walker_env(robot, rows, {}, shipped_walker(robot), rule_params.evaluation_params(config, robot), threads)
     still = torch.zeros(episodes, 3)
     gain = steer_gain if controller == "steering" else 0.0
-    records, _, _ = rollout_rows(env, lambda obs: still if controller == "still" else
-                                 scripted_command(env, gain, steer_cap))
-    return records
+    return rollout_with_returns(env, lambda obs: still if controller == "still" else
+                                scripted_command(env, gain, steer_cap))
 
 
 def main(argv: Sequence[str] | None = None) -> None:
@@ -108,12 +137,19 @@ def main(argv: Sequence[str] | None = None) -> None:
         parser.error(f"unknown criterion {args.criterion!r}; config.yaml has {sorted(criteria)}")
     torch.set_num_threads(1)
     rows: list[FailureModes] = []
+    reward_rows: list[str] = []
     for controller in CONTROLLERS:
-        records = controller_records(config, args.robot, args.suite, args.family, args.episodes, controller,
+        records, sums = controller_records(config, args.robot, args.suite, args.family, args.episodes, controller,
                                      args.threads, steer_gain=args.steer_gain, steer_cap=args.steer_cap)
         rows.append(failure_modes(f"{args.robot}/{controller}/{args.suite}/{args.family}", records,
                                   criteria[args.criterion]))
+        names = ["return", *(name for name in sums if name != "return")]
+        reward_rows.append(f"| {controller} | " + " | ".join(f"{sums[name].mean():.1f}" for name in names) + " |")
     print(markdown(rows, criteria[args.criterion]))
+    print("\nEpisode sums of the reward terms, mean over episodes:\n")
+    print("| controller | " + " | ".join(names) + " |")
+    print("|" + " --- |" * (len(names) + 1))
+    print("\n".join(reward_rows))
 
 
 if __name__ == "__main__":
