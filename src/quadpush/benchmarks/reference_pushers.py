@@ -31,7 +31,7 @@ from quadpush.envs.rotations import wrap_angle
 from quadpush.evaluation.pushing_eval import rollout_rows, shipped_walker, walker_env
 from quadpush.objects.variants import sample_variant_table
 from quadpush.paper.failure_modes import FailureModes, failure_modes, markdown
-from quadpush.paper.scoring import criteria_from_config
+from quadpush.paper.scoring import criterion_named
 
 PUSH_SPEED = 0.5  # [m/s]
 STANDOFF = 0.15  # [m] beyond the contact distance, where the robot lines up behind the object
@@ -132,20 +132,20 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--threads", type=int, default=2)
     args = parser.parse_args(argv)
     config = load_config(args.config)
-    criteria = {c.name: c for c in criteria_from_config(config["evaluation"])}
-    if args.criterion not in criteria:
-        parser.error(f"unknown criterion {args.criterion!r}; config.yaml has {sorted(criteria)}")
+    try:
+        criterion = criterion_named(config["evaluation"], args.criterion)
+    except ValueError as error:
+        parser.error(str(error))
     torch.set_num_threads(1)
     rows: list[FailureModes] = []
     reward_rows: list[str] = []
     for controller in CONTROLLERS:
         records, sums = controller_records(config, args.robot, args.suite, args.family, args.episodes, controller,
                                      args.threads, steer_gain=args.steer_gain, steer_cap=args.steer_cap)
-        rows.append(failure_modes(f"{args.robot}/{controller}/{args.suite}/{args.family}", records,
-                                  criteria[args.criterion]))
+        rows.append(failure_modes(f"{args.robot}/{controller}/{args.suite}/{args.family}", records, criterion))
         names = ["return", *(name for name in sums if name != "return")]
         reward_rows.append(f"| {controller} | " + " | ".join(f"{sums[name].mean():.1f}" for name in names) + " |")
-    print(markdown(rows, criteria[args.criterion]))
+    print(markdown(rows, criterion))
     print("\nEpisode sums of the reward terms, mean over episodes:\n")
     print("| controller | " + " | ".join(names) + " |")
     print("|" + " --- |" * (len(names) + 1))

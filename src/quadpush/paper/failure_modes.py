@@ -20,7 +20,7 @@ from pathlib import Path
 
 from quadpush.config import load_config
 from quadpush.evaluation.pushing_eval import read_records
-from quadpush.paper.scoring import Criterion, criteria_from_config, succeeded
+from quadpush.paper.scoring import Criterion, criterion_named, succeeded
 
 
 @dataclass(frozen=True)
@@ -89,15 +89,16 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--criterion", default="C1", help="a criterion of config.yaml's evaluation.criteria")
     parser.add_argument("--config", type=Path, default=Path("config.yaml"))
     args = parser.parse_args(argv)
-    criteria = {c.name: c for c in criteria_from_config(load_config(args.config)["evaluation"])}
-    if args.criterion not in criteria:
-        parser.error(f"unknown criterion {args.criterion!r}; config.yaml has {sorted(criteria)}")
+    try:
+        criterion = criterion_named(load_config(args.config)["evaluation"], args.criterion)
+    except ValueError as error:
+        parser.error(str(error))
     files = cell_files(args.eval_dir)
     if not files:
         parser.error(f"no <robot>/<policy>/<suite>/<family>/records.csv under {args.eval_dir}")
-    rows = [failure_modes("/".join(f.parent.relative_to(args.eval_dir).parts), read_records(f),
-                          criteria[args.criterion]) for f in files]
-    print(markdown(rows, criteria[args.criterion]))
+    rows = [failure_modes("/".join(f.parent.relative_to(args.eval_dir).parts), read_records(f), criterion)
+            for f in files]
+    print(markdown(rows, criterion))
 
 
 if __name__ == "__main__":

@@ -30,6 +30,14 @@ def criteria_from_config(evaluation_cfg: Mapping) -> list[Criterion]:
     return [Criterion(name, c["position"], c["yaw_deg"]) for name, c in evaluation_cfg["criteria"].items()]
 
 
+def criterion_named(evaluation_cfg: Mapping, name: str) -> Criterion:
+    """The criterion `name` of config.yaml's evaluation.criteria; ValueError naming the others."""
+    criteria = {c.name: c for c in criteria_from_config(evaluation_cfg)}
+    if name not in criteria:
+        raise ValueError(f"unknown criterion {name!r}; config.yaml has {sorted(criteria)}")
+    return criteria[name]
+
+
 def succeeded(record: Mapping, criterion: Criterion) -> bool:
     return (not record["early_termination"]
             and record["final_position_error"] < criterion.position
