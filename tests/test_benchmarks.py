@@ -1,5 +1,5 @@
 """The benchmarks at tiny scale on the MuJoCo C backend: throughput breakdown, push stability,
-reference pushers."""
+reference pushers, reward replay and ranking."""
 
 from __future__ import annotations
 
@@ -43,13 +43,15 @@ def test_push_stability_finds_no_blow_up_on_go1_and_flags_every_world_past_its_t
 
 def test_reference_still_controller_leaves_the_yaw_offset_and_unknown_controllers_are_refused(monkeypatch):
     from quadpush.benchmarks.reference_pushers import controller_records
+    from quadpush.benchmarks.reward_replay import replay
     from quadpush.paper.failure_modes import initial_yaw_offset
 
     monkeypatch.chdir(REPO)  # the benchmark loads the shipped walker from the repository root
     config = load_config(REPO / "config.yaml")
     config["pushing"]["episode_s"] = 1.0  # 10 high-level steps
-    records, sums = controller_records(config, "go1", "id", "cuboid", 2, "still", threads=1)
-    assert len(records) == 2
+    records, log = controller_records(config, "go1", "id", "cuboid", 2, "still", threads=1)
+    assert len(records) == 2 and log.running.shape == (10, 2)
+    sums = replay(log, config["pushing"])
     # the return is the sum of its terms, and standing far from the goal costs
     terms = sum(total for name, total in sums.items() if name != "return")
     assert torch.allclose(sums["return"], terms, atol=1e-4)
@@ -59,3 +61,35 @@ def test_reference_still_controller_leaves_the_yaw_offset_and_unknown_controller
         assert not record["early_termination"]
     with pytest.raises(ValueError, match="unknown controller 'spin'"):
         controller_records(config, "go1", "id", "cuboid", 2, "spin", threads=1)
+
+
+def test_replay_pays_what_the_environment_paid_and_a_variant_changes_only_its_term(monkeypatch):
+    from quadpush.benchmarks.reference_pushers import controller_records
+    from quadpush.benchmarks.reward_replay import replay, with_overrides
+
+    monkeypatch.chdir(REPO)
+    config = load_config(REPO / "config.yaml")
+    config["pushing"]["episode_s"] = 2.0  # 20 high-level steps: the scripted pusher reaches its object
+    _, log = controller_records(config, "go1", "id", "cuboid", 2, "scripted", threads=1)
+    paid = (log.rewards * log.running).sum(0)
+    as_configured = replay(log, config["pushing"])
+    assert torch.allclose(as_configured["return"], paid, atol=1e-4)
+    posed = replay(log, with_overrides(config["pushing"], {"extrinsic_yaw_length": 1.0}))
+    assert (posed["extrinsic"] < as_configured["extrinsic"]).all()  # the objects start off their goal yaw
+    for name in as_configured:
+        if name not in ("extrinsic", "return"):
+            assert torch.equal(posed[name], as_configured[name]), name
+    with pytest.raises(ValueError, match="'sigma_zz' is neither"):
+        with_overrides(config["pushing"], {"sigma_zz": 1.0})
+
+
+def test_reward_ranking_counts_pairs_ordered_as_success_and_parses_variants():
+    from quadpush.benchmarks.reward_ranking import concordant_pairs, parse_variant
+
+    # success 0.1 < 0.3 < 0.5: the return puts the middle one last, so one pair of three is reversed
+    assert concordant_pairs([0.1, 0.3, 0.5], [2.0, 1.0, 3.0]) == (2, 3)
+    assert concordant_pairs([0.0, 0.0, 0.5], [5.0, 1.0, 3.0]) == (1, 2)  # ties in success are not pairs
+    assert parse_variant("extrinsic_yaw_length=1, success_dwell=40") == {"extrinsic_yaw_length": 1.0,
+                                                                          "success_dwell": 40.0}
+    with pytest.raises(ValueError, match="expected name=value"):
+        parse_variant("extrinsic_yaw_length")

@@ -9,7 +9,8 @@ import pytest
 import torch
 
 from quadpush import rule_params
-from quadpush.benchmarks.reference_pushers import rollout_with_returns, scripted_command
+from quadpush.benchmarks.reference_pushers import scripted_command
+from quadpush.benchmarks.reward_replay import record_rollout
 from quadpush.config import load_config
 from quadpush.evaluation.pushing_eval import eval_env
 from quadpush.objects.variants import sample_variant_table
@@ -26,8 +27,8 @@ def _episodes(controller: str) -> tuple[torch.Tensor, torch.Tensor]:
     walker = torch.jit.load(str(REPO / "assets/pretrained/go1/walker/policy.pt")).eval()
     env = eval_env("go1", rows, {}, walker, cfg["simulation"], cfg["pushing"], cfg["walker"], 1.0, threads=2)
     still = torch.zeros(WORLDS, 3)
-    records, sums = rollout_with_returns(env, lambda obs: scripted_command(env) if controller == "scripted" else still)
-    return torch.tensor([r["final_position_error"] for r in records]), sums["return"]
+    records, log = record_rollout(env, lambda obs: scripted_command(env) if controller == "scripted" else still)
+    return torch.tensor([r["final_position_error"] for r in records]), (log.rewards * log.running).sum(0)
 
 
 @pytest.fixture(scope="module")
@@ -39,11 +40,11 @@ def test_scripted_pusher_brings_most_cuboids_to_the_goal(episodes):
     still_error, _ = episodes["still"]
     error, _ = episodes["scripted"]
     assert still_error.min() > 0.5  # goals are 1-2 m away: standing still leaves them there
-    assert (error < 0.15).float().mean() >= 0.5, error  # measured 11 of 16
+    assert (error < 0.15).float().mean() >= 0.5, error  # measured 14 of 16
 
 
 def test_pushing_to_the_goal_earns_more_reward_than_standing_still(episodes):
     _, still_return = episodes["still"]
     _, scripted_return = episodes["scripted"]
-    # measured 192 against -41
+    # measured 271 against -41
     assert scripted_return.mean() > still_return.mean() + 100.0, (scripted_return.mean(), still_return.mean())

@@ -179,6 +179,15 @@ def test_extrinsic_is_minus_log_distance_plus_offset_and_highest_at_goal():
     assert torch.all(r[:-1] > r[1:])  # strictly decreasing with the distance to the goal
 
 
+def test_extrinsic_read_over_poses_counts_the_yaw_error_as_yaw_length_metres_per_radian():
+    geo = stack([geometry(goal=(0.3, 0.0), goal_yaw=0.4), geometry(goal=(0.0, 0.0), goal_yaw=-0.2)])
+    assert values(terms.extrinsic(geo, 1.5)) == pytest.approx(
+        [-math.log(math.hypot(0.3, 1.5 * 0.4) + 0.05), -math.log(1.5 * 0.2 + 0.05)])
+    # at yaw_length 0 the yaw error is ignored: the positions' term exactly
+    assert torch.equal(terms.extrinsic(geo, 0.0), terms.extrinsic(geo))
+    assert values(terms.extrinsic(geo)) == pytest.approx([-math.log(0.35), -math.log(0.05)])
+
+
 # -- Table II: approach and progress -------------------------------------------------
 def test_behind_box():
     """Goal along +x of the object: 'behind' is -x of it."""

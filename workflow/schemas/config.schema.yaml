@@ -273,8 +273,9 @@ properties:
       reward_constants:
         type: object
         additionalProperties: false
-        required: [sigma_int, d_e, delta, sigma_xy, d_xy, sigma_psi, d_psi, sigma_v, d_s, d_t, K, sigma_m, d_m, tau, dwell_pos, dwell_yaw_deg]
+        required: [sigma_int, extrinsic_yaw_length, d_e, delta, sigma_xy, d_xy, sigma_psi, d_psi, sigma_v, d_s, d_t, K, sigma_m, d_m, tau, dwell_pos, dwell_yaw_deg]
         patternProperties:
+          "^extrinsic_yaw_length$": {type: number, minimum: 0}
           "^K$": {type: integer, minimum: 1}
           "^(sigma_int|d_e|delta|sigma_xy|d_xy|sigma_psi|d_psi|sigma_v|d_s|d_t|sigma_m|d_m|tau|dwell_pos|dwell_yaw_deg)$": {type: number, exclusiveMinimum: 0}
       termination:

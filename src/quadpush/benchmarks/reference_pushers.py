@@ -20,15 +20,16 @@ physics; the steering one, that this walker can turn it where it should go.
 from __future__ import annotations
 
 import argparse
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 
 import torch
 
 from quadpush import rule_params
+from quadpush.benchmarks.reward_replay import StepLog, record_rollout, replay
 from quadpush.config import load_config
 from quadpush.envs.pushing import PushingEnv
 from quadpush.envs.rotations import wrap_angle
-from quadpush.evaluation.pushing_eval import rollout_rows, shipped_walker, walker_env
+from quadpush.evaluation.pushing_eval import shipped_walker, walker_env
 from quadpush.objects.variants import sample_variant_table
 from quadpush.paper.failure_modes import FailureModes, failure_modes, markdown
 from quadpush.paper.scoring import criterion_named
@@ -38,6 +39,10 @@ STANDOFF = 0.15  # [m] beyond the contact distance, where the robot lines up beh
 LINE_UP = 0.35  # [m] from the standoff point: close enough to push
 LATERAL_TOLERANCE = 0.12  # [m] off the object-goal line: still pushing
 ARRIVED = 0.08  # [m] object this close to the goal: stop
+# Slowest approach command: the walkers barely move under ~0.15 m/s, most of all with the
+# body against the object, so a controller that slows in proportion to the gap stalls
+# short of the push line (measured: 12 of 128 Go1 cuboids never pushed at all without it).
+MIN_APPROACH_SPEED = 0.3  # [m/s]
 # Steering defaults: contact offset per radian of yaw error, and its cap. Picked on 64 Go1 ID
 # cuboids with --steer-gain/--steer-cap among gains 0.3-4 m/rad and caps 0.1-0.3 m
 # (docs/benchmarks.md, "Reference pushers").
@@ -65,7 +70,7 @@ def scripted_command(env: PushingEnv, steer_gain: float = 0.0, steer_cap: float 
     relative = geo.robot_xy - contact
     lateral = (relative * normal).sum(-1)
     pushing = ((relative * line).sum(-1) < 0) & (lateral.abs() < LATERAL_TOLERANCE) & (gap < LINE_UP)
-    approach = to_standoff / gap[:, None].clamp(min=1e-6) * gap.clamp(max=0.6)[:, None]
+    approach = to_standoff / gap[:, None].clamp(min=1e-6) * gap.clamp(MIN_APPROACH_SPEED, 0.6)[:, None]
     push = PUSH_SPEED * line - 2.0 * lateral[:, None] * normal
     world = torch.where(pushing[:, None], push, approach)
     world = torch.where((geo.d_bg < ARRIVED)[:, None], torch.zeros_like(world), world)
@@ -75,48 +80,19 @@ def scripted_command(env: PushingEnv, steer_gain: float = 0.0, steer_cap: float 
                         1.5 * heading_error], -1)
 
 
-def rollout_with_returns(env: PushingEnv, policy: Callable) -> tuple[list[dict], dict[str, torch.Tensor]]:
-    """Evaluation records, and per world the sum over its first episode of each reward term
-    (weighted, as PPO sees it) and of all of them ("return")."""
-    n = env.num_envs
-    running = torch.ones(n, dtype=torch.bool)
-    sums: dict[str, torch.Tensor] = {}
-    rewards_of, step = env._rewards, env.step
-
-    def summed_rewards(terminated: torch.Tensor) -> torch.Tensor:
-        before = {name: total.clone() for name, total in env.episode_sums.items()}
-        rewards = rewards_of(terminated)
-        for name, total in env.episode_sums.items():
-            sums[name] = sums.get(name, torch.zeros(n)) + (total - before.get(name, 0.0)) * running
-        sums["return"] = sums.get("return", torch.zeros(n)) + rewards * running
-        return rewards
-
-    def counted_step(actions: torch.Tensor):
-        out = step(actions)
-        running.logical_and_(~out[2])
-        return out
-
-    env._rewards, env.step = summed_rewards, counted_step  # instance attributes over the methods
-    try:
-        records, _, _ = rollout_rows(env, policy)
-    finally:
-        del env._rewards, env.step
-    return records, sums
-
-
 def controller_records(config: dict, robot: str, suite: str, family: str, episodes: int, controller: str,
                        threads: int, seed: int = 0, steer_gain: float = STEER_GAIN,
-                       steer_cap: float = STEER_CAP) -> tuple[list[dict], dict[str, torch.Tensor]]:
-    """Records and reward sums (`rollout_with_returns`) of `episodes` sampled rows of
-    (suite, family), one per world; the steer settings apply to `steering` only."""
+                       steer_cap: float = STEER_CAP) -> tuple[list[dict], StepLog]:
+    """Records and the reward's step log (`reward_replay.record_rollout`) of `episodes`
+    sampled rows of (suite, family), one per world; the steer settings apply to `steering`
+    only."""
     if controller not in CONTROLLERS:
         raise ValueError(f"unknown controller {controller!r}; choose from {CONTROLLERS}")
     rows = sample_variant_table(config["objects"], robot, suite, family, episodes, seed)
     env = walker_env(robot, rows, {}, shipped_walker(robot), rule_params.evaluation_params(config, robot), threads)
     still = torch.zeros(episodes, 3)
     gain = steer_gain if controller == "steering" else 0.0
-    return rollout_with_returns(env, lambda obs: still if controller == "still" else
-                                scripted_command(env, gain, steer_cap))
+    return record_rollout(env, lambda obs: still if controller == "still" else scripted_command(env, gain, steer_cap))
 
 
 def main(argv: Sequence[str] | None = None) -> None:
@@ -140,8 +116,9 @@ def main(argv: Sequence[str] | None = None) -> None:
     rows: list[FailureModes] = []
     reward_rows: list[str] = []
     for controller in CONTROLLERS:
-        records, sums = controller_records(config, args.robot, args.suite, args.family, args.episodes, controller,
-                                     args.threads, steer_gain=args.steer_gain, steer_cap=args.steer_cap)
+        records, log = controller_records(config, args.robot, args.suite, args.family, args.episodes, controller,
+                                          args.threads, steer_gain=args.steer_gain, steer_cap=args.steer_cap)
+        sums = replay(log, config["pushing"])
         rows.append(failure_modes(f"{args.robot}/{controller}/{args.suite}/{args.family}", records, criterion))
         names = ["return", *(name for name in sums if name != "return")]
         reward_rows.append(f"| {controller} | " + " | ".join(f"{sums[name].mean():.1f}" for name in names) + " |")

@@ -162,9 +162,7 @@ class PushingEnv(VecEnv):
         self.prev_action = command
         self.state, self.geo = state, self._geometry(state)
         self.episode_length_buf += 1
-        rc = self.cfg["reward_constants"]
-        inside = terms.within(self.geo, rc["dwell_pos"], math.radians(rc["dwell_yaw_deg"]))
-        self.dwell = torch.where(inside, self.dwell + 1, torch.zeros_like(self.dwell))
+        self.dwell = terms.dwell_update(self.dwell, self.geo, self.cfg["reward_constants"])
         terminated = (
             self._fallen(state)
             | self.object_tilted()
@@ -186,31 +184,12 @@ class PushingEnv(VecEnv):
 
     def _rewards(self, terminated: torch.Tensor) -> torch.Tensor:
         """Table II terms, each weight x value x dt, plus the one-off termination penalty."""
-        geo, rc, up = self.geo, self.cfg["reward_constants"], self.state.up_cos
-        values = {
-            "intrinsic": terms.intrinsic(geo, self.contact_distance, rc["sigma_int"]),
-            "extrinsic": terms.extrinsic(geo),
-            "behind_box": terms.behind_box(geo, rc["d_e"]),
-            "toward_goal_velocity": terms.toward_goal_velocity(geo, rc["d_e"]),
-            "progress": terms.progress(self.prev_d_bg, geo, rc["d_e"], rc["delta"]),
-            "pose_precision": terms.pose_precision(geo, rc["sigma_xy"], rc["d_xy"]),
-            "yaw_precision": terms.yaw_precision(geo, rc["sigma_psi"], rc["d_psi"]),
-            "settle": terms.settle(geo, rc["sigma_v"], rc["d_s"]),
-            "tangent_penalty": terms.tangent_penalty(geo, rc["d_t"]),
-            "success_dwell": terms.success_dwell(self.dwell, rc["K"]),
-            "micro_precision": terms.micro_precision(geo, rc["sigma_m"], rc["d_m"]),
-            "upright_dense": terms.upright_dense(up),
-            "upright_threshold": terms.upright_threshold(up, rc["tau"]),
-        }
-        weights = self.cfg["reward_weights"]
-        total = torch.zeros(self.num_envs, device=self.device)
-        for name, value in values.items():
-            term = weights[name] * value * self.dt
-            total += term
-            self.episode_sums.setdefault(name, torch.zeros_like(total)).add_(term)
-        termination = weights["termination"] * terminated.float()
-        self.episode_sums.setdefault("termination", torch.zeros_like(total)).add_(termination)
-        return total + termination
+        values = terms.table_two_values(self.geo, self.prev_d_bg, self.dwell, self.state.up_cos,
+                                        self.contact_distance, self.cfg["reward_constants"])
+        parts = terms.weighted_terms(values, self.cfg["reward_weights"], self.dt, terminated)
+        for name, part in parts.items():
+            self.episode_sums.setdefault(name, torch.zeros_like(part)).add_(part)
+        return sum(parts.values())
 
     def _final(self, dones: torch.Tensor) -> dict[str, torch.Tensor]:
         """Per-world end-of-episode state (valid where `dones`): what evaluation records."""

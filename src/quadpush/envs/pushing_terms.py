@@ -5,6 +5,7 @@ G_g goal, u_rb = unit(p_robot - G_b), u_bg = unit(G_g - G_b), v_b object velocit
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import torch
@@ -95,9 +96,14 @@ def intrinsic(geo: TaskGeometry, contact_distance: torch.Tensor, sigma: float) -
     return torch.exp(-gap.square() / sigma**2)
 
 
-def extrinsic(geo: TaskGeometry) -> torch.Tensor:
-    """-log(d_bg + 0.05): the table's cost as a reward, highest at the goal."""
-    return -torch.log(geo.d_bg + 0.05)
+def extrinsic(geo: TaskGeometry, yaw_length: float = 0.0) -> torch.Tensor:
+    """-log(||G_g - G_b|| + 0.05): the table's cost as a reward, highest at the goal.
+
+    With `yaw_length` = 0 the G are planar positions, so the term is -log(d_bg + 0.05).
+    Read as planar poses (x, y, yaw), the yaw error counts as yaw_length metres per radian:
+    ||G_g - G_b|| = sqrt(d_bg^2 + (yaw_length * e_psi)^2)."""
+    distance = torch.hypot(geo.d_bg, yaw_length * geo.yaw_error)  # exactly d_bg at yaw_length 0
+    return -torch.log(distance + 0.05)
 
 
 def _near_object(geo: TaskGeometry, d_e: float) -> torch.Tensor:
@@ -152,6 +158,41 @@ def upright_dense(up_cos: torch.Tensor) -> torch.Tensor:
 
 def upright_threshold(up_cos: torch.Tensor, tau: float) -> torch.Tensor:
     return -(tau - up_cos).clamp(min=0.0)
+
+
+def table_two_values(geo: TaskGeometry, prev_d_bg: torch.Tensor, dwell_steps: torch.Tensor, up_cos: torch.Tensor,
+                     contact_distance: torch.Tensor, rc: dict) -> dict[str, torch.Tensor]:
+    """Every Table II term, unweighted, under the reward constants `rc`."""
+    return {
+        "intrinsic": intrinsic(geo, contact_distance, rc["sigma_int"]),
+        "extrinsic": extrinsic(geo, rc["extrinsic_yaw_length"]),
+        "behind_box": behind_box(geo, rc["d_e"]),
+        "toward_goal_velocity": toward_goal_velocity(geo, rc["d_e"]),
+        "progress": progress(prev_d_bg, geo, rc["d_e"], rc["delta"]),
+        "pose_precision": pose_precision(geo, rc["sigma_xy"], rc["d_xy"]),
+        "yaw_precision": yaw_precision(geo, rc["sigma_psi"], rc["d_psi"]),
+        "settle": settle(geo, rc["sigma_v"], rc["d_s"]),
+        "tangent_penalty": tangent_penalty(geo, rc["d_t"]),
+        "success_dwell": success_dwell(dwell_steps, rc["K"]),
+        "micro_precision": micro_precision(geo, rc["sigma_m"], rc["d_m"]),
+        "upright_dense": upright_dense(up_cos),
+        "upright_threshold": upright_threshold(up_cos, rc["tau"]),
+    }
+
+
+def weighted_terms(values: dict[str, torch.Tensor], weights: dict, dt: float,
+                   terminated: torch.Tensor) -> dict[str, torch.Tensor]:
+    """Each term times its weight and dt, and the one-off termination penalty (not times
+    dt): the parts of one step's reward."""
+    parts = {name: weights[name] * value * dt for name, value in values.items()}
+    parts["termination"] = weights["termination"] * terminated.float()
+    return parts
+
+
+def dwell_update(dwell_steps: torch.Tensor, geo: TaskGeometry, rc: dict) -> torch.Tensor:
+    """c_t: consecutive steps with the object inside the dwell tolerance, 0 once outside."""
+    inside = within(geo, rc["dwell_pos"], math.radians(rc["dwell_yaw_deg"]))
+    return torch.where(inside, dwell_steps + 1, torch.zeros_like(dwell_steps))
 
 
 def within(geo: TaskGeometry, pos_tol: float, yaw_tol: float) -> torch.Tensor:
