@@ -93,3 +93,22 @@ def test_reward_ranking_counts_pairs_ordered_as_success_and_parses_variants():
                                                                           "success_dwell": 40.0}
     with pytest.raises(ValueError, match="expected name=value"):
         parse_variant("extrinsic_yaw_length")
+
+
+def test_reward_ranking_prints_every_controller_under_every_reward(monkeypatch, tmp_path, capsys):
+    import yaml
+
+    from quadpush.benchmarks.reward_ranking import main
+
+    monkeypatch.chdir(REPO)
+    config = load_config(REPO / "config.yaml")
+    config["pushing"]["episode_s"] = 1.0  # 10 high-level steps
+    short = tmp_path / "config.yaml"
+    short.write_text(yaml.safe_dump(config))
+    with pytest.raises(SystemExit):  # an unknown reward name is refused before any rollout
+        main(["--config", str(short), "--variant", "sigma_zz=1"])
+    main(["--config", str(short), "--episodes", "2", "--gains", "1", "--variant", "extrinsic_yaw_length=1.0",
+          "--threads", "1"])
+    out = capsys.readouterr().out
+    for row in ("| still |", "| scripted |", "| steering 1 |", "| config.yaml |", "| extrinsic_yaw_length=1.0 |"):
+        assert row in out, row

@@ -95,17 +95,23 @@ def controller_records(config: dict, robot: str, suite: str, family: str, episod
     return record_rollout(env, lambda obs: still if controller == "still" else scripted_command(env, gain, steer_cap))
 
 
-def main(argv: Sequence[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+def add_suite_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of the benchmarks that roll these controllers out: which rows, how many,
+    scored under which criterion, the steering cap and the MuJoCo threads."""
     parser.add_argument("--config", default="config.yaml")
     parser.add_argument("--robot", default="go1")
     parser.add_argument("--suite", default="id", choices=["id", "ood_geometry", "ood_physics"])
     parser.add_argument("--family", default="cuboid", choices=["cuboid", "cylinder"])
     parser.add_argument("--episodes", type=int, default=64)
     parser.add_argument("--criterion", default="C1", help="a criterion of config.yaml's evaluation.criteria")
-    parser.add_argument("--steer-gain", type=float, default=STEER_GAIN, help="[m/rad] steering contact offset")
     parser.add_argument("--steer-cap", type=float, default=STEER_CAP, help="[m] largest steering contact offset")
     parser.add_argument("--threads", type=int, default=2)
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_suite_arguments(parser)
+    parser.add_argument("--steer-gain", type=float, default=STEER_GAIN, help="[m/rad] steering contact offset")
     args = parser.parse_args(argv)
     config = load_config(args.config)
     try:

@@ -22,7 +22,7 @@ from itertools import combinations
 
 import torch
 
-from quadpush.benchmarks.reference_pushers import STEER_CAP, controller_records
+from quadpush.benchmarks.reference_pushers import add_suite_arguments, controller_records
 from quadpush.benchmarks.reward_replay import replay, with_overrides
 from quadpush.config import load_config
 from quadpush.paper.scoring import Criterion, criterion_named, succeeded
@@ -61,18 +61,11 @@ def controllers(gains: Sequence[float]) -> list[tuple[str, str, float]]:
 
 def main(argv: Sequence[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--config", default="config.yaml")
-    parser.add_argument("--robot", default="go1")
-    parser.add_argument("--suite", default="id", choices=["id", "ood_geometry", "ood_physics"])
-    parser.add_argument("--family", default="cuboid", choices=["cuboid", "cylinder"])
-    parser.add_argument("--episodes", type=int, default=64)
+    add_suite_arguments(parser)
     parser.add_argument("--gains", type=float, nargs="+", default=[0.5, 1.0, 2.0],
                         help="[m/rad] steering gains, one controller each")
-    parser.add_argument("--steer-cap", type=float, default=STEER_CAP, help="[m] largest steering contact offset")
     parser.add_argument("--variant", action="append", default=[],
                         help="reward weights or constants to change, name=value[,name=value...]; repeatable")
-    parser.add_argument("--criterion", default="C1", help="a criterion of config.yaml's evaluation.criteria")
-    parser.add_argument("--threads", type=int, default=2)
     args = parser.parse_args(argv)
     config = load_config(args.config)
     try:
