@@ -110,5 +110,5 @@ def test_reward_ranking_prints_every_controller_under_every_reward(monkeypatch, 
     main(["--config", str(short), "--episodes", "2", "--gains", "1", "--variant", "extrinsic_yaw_length=1.0",
           "--threads", "1"])
     out = capsys.readouterr().out
-    for row in ("| still |", "| scripted |", "| steering 1 |", "| config.yaml |", "| extrinsic_yaw_length=1.0 |"):
+    for row in ("| still |", "| scripted |", "| steering 1 |", f"| {short} |", "| extrinsic_yaw_length=1.0 |"):
         assert row in out, row

@@ -39,9 +39,10 @@ STANDOFF = 0.15  # [m] beyond the contact distance, where the robot lines up beh
 LINE_UP = 0.35  # [m] from the standoff point: close enough to push
 LATERAL_TOLERANCE = 0.12  # [m] off the object-goal line: still pushing
 ARRIVED = 0.08  # [m] object this close to the goal: stop
-# Slowest approach command: the walkers barely move under ~0.15 m/s, most of all with the
-# body against the object, so a controller that slows in proportion to the gap stalls
-# short of the push line (measured: 12 of 128 Go1 cuboids never pushed at all without it).
+# Slowest approach command. Slowing in proportion to the gap, a robot could stall short of
+# the push line with its body against the object (one Go1 cuboid: a 0.15 m/s command, no
+# motion for its last 14 s); with the floor, 8 instead of 12 of 128 Go1 ID cuboids end more
+# than 0.5 m from their goal under the centre-line pusher (docs/benchmarks.md).
 MIN_APPROACH_SPEED = 0.3  # [m/s]
 # Steering defaults: contact offset per radian of yaw error, and its cap. Picked on 64 Go1 ID
 # cuboids with --steer-gain/--steer-cap among gains 0.3-4 m/rad and caps 0.1-0.3 m

@@ -15,8 +15,6 @@ that prefers a pusher with less success steers the policy away from success.
 from __future__ import annotations
 
 import argparse
-import dataclasses
-import math
 from collections.abc import Sequence
 from itertools import combinations
 
@@ -25,7 +23,8 @@ import torch
 from quadpush.benchmarks.reference_pushers import add_suite_arguments, controller_records
 from quadpush.benchmarks.reward_replay import replay, with_overrides
 from quadpush.config import load_config
-from quadpush.paper.scoring import Criterion, criterion_named, succeeded
+from quadpush.paper.failure_modes import FailureModes, failure_modes
+from quadpush.paper.scoring import Criterion, criterion_named
 
 
 def parse_variant(text: str) -> dict[str, float]:
@@ -37,13 +36,6 @@ def parse_variant(text: str) -> dict[str, float]:
             raise ValueError(f"variant {text!r}: expected name=value[,name=value...]")
         overrides[name.strip()] = float(value)
     return overrides
-
-
-def success_shares(records: list[dict], criterion: Criterion) -> tuple[float, float, float]:
-    """Shares of the episodes inside `criterion`, inside its position alone, its yaw alone."""
-    position_only = dataclasses.replace(criterion, yaw_deg=math.inf)
-    yaw_only = dataclasses.replace(criterion, position=math.inf)
-    return tuple(sum(succeeded(r, c) for r in records) / len(records) for c in (criterion, position_only, yaw_only))
 
 
 def concordant_pairs(success: Sequence[float], returns: Sequence[float]) -> tuple[int, int]:
@@ -70,42 +62,43 @@ def main(argv: Sequence[str] | None = None) -> None:
     config = load_config(args.config)
     try:
         criterion = criterion_named(config["evaluation"], args.criterion)
-        rewards = {"config.yaml": config["pushing"]}
+        rewards = {args.config: config["pushing"]}
         for text in args.variant:
             rewards[text] = with_overrides(config["pushing"], parse_variant(text))
     except ValueError as error:
         parser.error(str(error))
     torch.set_num_threads(1)
-    labels, shares, logs = [], [], []
+    labels, modes, logs = [], [], []
     for label, controller, gain in controllers(args.gains):
         records, log = controller_records(config, args.robot, args.suite, args.family, args.episodes, controller,
                                           args.threads, steer_gain=gain, steer_cap=args.steer_cap)
         labels.append(label)
-        shares.append(success_shares(records, criterion))
+        modes.append(failure_modes(label, records, criterion))
         logs.append(log)
     returns = {name: [float(replay(log, pushing)["return"].mean()) for log in logs]
                for name, pushing in rewards.items()}
-    print_tables(f"{args.robot}/{args.suite}/{args.family}", criterion, labels, shares, returns)
+    print_tables(f"{args.robot}/{args.suite}/{args.family}", criterion, labels, modes, returns)
 
 
-def print_tables(title: str, criterion: Criterion, labels: list[str], shares: list[tuple[float, float, float]],
+def print_tables(title: str, criterion: Criterion, labels: list[str], modes: list[FailureModes],
                  returns: dict[str, list[float]]) -> None:
     names = list(returns)
     print(f"{title}, mean return of the first episodes under each reward:\n")
     print(f"| controller | {criterion.name} | position inside | yaw inside | " + " | ".join(names) + " |")
     print("|" + " --- |" * (4 + len(names)))
     for k, label in enumerate(labels):
-        print(f"| {label} | " + " | ".join(f"{share:.1%}" for share in shares[k]) + " | "
+        shares = (modes[k].success, modes[k].position_inside, modes[k].yaw_inside)
+        print(f"| {label} | " + " | ".join(f"{share:.1f}%" for share in shares) + " | "
               + " | ".join(f"{returns[name][k]:.1f}" for name in names) + " |")
-    success = [share[0] for share in shares]
+    success = [mode.success for mode in modes]
     best = max(range(len(labels)), key=lambda k: success[k])
     print(f"\n| reward | pairs ordered as {criterion.name} | highest return | its {criterion.name} |")
     print("| --- | --- | --- | --- |")
     for name in names:
         alike, pairs = concordant_pairs(success, returns[name])
         top = max(range(len(labels)), key=lambda k: returns[name][k])
-        print(f"| {name} | {alike} of {pairs} | {labels[top]} | {success[top]:.1%} |")
-    print(f"\n(highest {criterion.name}: {labels[best]}, {success[best]:.1%})")
+        print(f"| {name} | {alike} of {pairs} | {labels[top]} | {success[top]:.1f}% |")
+    print(f"\n(highest {criterion.name}: {labels[best]}, {success[best]:.1f}%)")
 
 
 if __name__ == "__main__":
