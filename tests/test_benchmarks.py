@@ -65,7 +65,8 @@ def test_reference_still_controller_leaves_the_yaw_offset_and_unknown_controller
 
 def test_replay_pays_what_the_environment_paid_and_a_variant_changes_only_its_term(monkeypatch):
     from quadpush.benchmarks.reference_pushers import controller_records
-    from quadpush.benchmarks.reward_replay import replay, with_overrides
+    from quadpush.benchmarks.reward_ranking import variant_config
+    from quadpush.benchmarks.reward_replay import replay
 
     monkeypatch.chdir(REPO)
     config = load_config(REPO / "config.yaml")
@@ -74,25 +75,31 @@ def test_replay_pays_what_the_environment_paid_and_a_variant_changes_only_its_te
     paid = (log.rewards * log.running).sum(0)
     as_configured = replay(log, config["pushing"])
     assert torch.allclose(as_configured["return"], paid, atol=1e-4)
-    posed = replay(log, with_overrides(config["pushing"], {"extrinsic_yaw_length": 1.0}))
+    posed = replay(log, variant_config(config, "extrinsic_yaw_length=1.0")["pushing"])
     assert (posed["extrinsic"] < as_configured["extrinsic"]).all()  # the objects start off their goal yaw
     for name in as_configured:
         if name not in ("extrinsic", "return"):
             assert torch.equal(posed[name], as_configured[name]), name
-    with pytest.raises(ValueError, match="'sigma_zz' is neither"):
-        with_overrides(config["pushing"], {"sigma_zz": 1.0})
 
 
-def test_reward_ranking_counts_pairs_ordered_as_success_and_parses_variants():
-    from quadpush.benchmarks.reward_ranking import concordant_pairs, parse_variant
+
+def test_reward_ranking_counts_pairs_ordered_as_success_and_builds_validated_variants():
+    from quadpush.benchmarks.reward_ranking import concordant_pairs, variant_config
+    from quadpush.config import ConfigError
 
     # success 0.1 < 0.3 < 0.5: the return puts the middle one last, so one pair of three is reversed
     assert concordant_pairs([0.1, 0.3, 0.5], [2.0, 1.0, 3.0]) == (2, 3)
     assert concordant_pairs([0.0, 0.0, 0.5], [5.0, 1.0, 3.0]) == (1, 2)  # ties in success are not pairs
-    assert parse_variant("extrinsic_yaw_length=1, success_dwell=40") == {"extrinsic_yaw_length": 1.0,
-                                                                          "success_dwell": 40.0}
-    with pytest.raises(ValueError, match="expected name=value"):
-        parse_variant("extrinsic_yaw_length")
+    config = load_config(REPO / "config.yaml")
+    changed = variant_config(config, "extrinsic_yaw_length=1, success_dwell=40")["pushing"]
+    assert changed["reward_constants"]["extrinsic_yaw_length"] == 1.0
+    assert changed["reward_weights"]["success_dwell"] == 40.0
+    assert config["pushing"]["reward_weights"]["success_dwell"] == 20.0  # the original is left alone
+    for bad in ("extrinsic_yaw_length", "sigma_zz=1"):
+        with pytest.raises(ValueError, match="expected name=value"):
+            variant_config(config, bad)
+    with pytest.raises(ConfigError, match="sigma_psi"):  # validated like --set
+        variant_config(config, "sigma_psi=-1")
 
 
 def test_reward_ranking_prints_every_controller_under_every_reward(monkeypatch, tmp_path, capsys):

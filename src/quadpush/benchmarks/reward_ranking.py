@@ -21,21 +21,26 @@ from itertools import combinations
 import torch
 
 from quadpush.benchmarks.reference_pushers import add_suite_arguments, controller_records
-from quadpush.benchmarks.reward_replay import replay, with_overrides
+from quadpush.benchmarks.reward_replay import replay
+from quadpush.cli import apply_overrides
 from quadpush.config import load_config
 from quadpush.paper.failure_modes import FailureModes, failure_modes
 from quadpush.paper.scoring import Criterion, criterion_named
 
 
-def parse_variant(text: str) -> dict[str, float]:
-    """'name=value[,name=value...]' into {name: value}."""
-    overrides = {}
+def variant_config(config: dict, text: str) -> dict:
+    """`config` with the reward weights or constants of 'name=value[,name=value...]'
+    replaced, through the CLI's `--set` (so it is validated like any config)."""
+    pushing = config["pushing"]
+    assignments = []
     for assignment in text.split(","):
-        name, sep, value = assignment.partition("=")
-        if not sep or not name.strip():
-            raise ValueError(f"variant {text!r}: expected name=value[,name=value...]")
-        overrides[name.strip()] = float(value)
-    return overrides
+        name, sep, value = (part.strip() for part in assignment.partition("="))
+        section = next((s for s in ("reward_weights", "reward_constants") if name in pushing[s]), None)
+        if not sep or section is None:
+            raise ValueError(f"variant {text!r}: expected name=value[,name=value...], each name a "
+                             "pushing.reward_weights or pushing.reward_constants key")
+        assignments.append(f"pushing.{section}.{name}={value}")
+    return apply_overrides(config, assignments)
 
 
 def concordant_pairs(success: Sequence[float], returns: Sequence[float]) -> tuple[int, int]:
@@ -64,7 +69,7 @@ def main(argv: Sequence[str] | None = None) -> None:
         criterion = criterion_named(config["evaluation"], args.criterion)
         rewards = {args.config: config["pushing"]}
         for text in args.variant:
-            rewards[text] = with_overrides(config["pushing"], parse_variant(text))
+            rewards[text] = variant_config(config, text)["pushing"]
     except ValueError as error:
         parser.error(str(error))
     torch.set_num_threads(1)

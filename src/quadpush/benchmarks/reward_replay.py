@@ -9,7 +9,6 @@ same behaviour. Only each world's first episode counts.
 
 from __future__ import annotations
 
-import copy
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -90,13 +89,3 @@ def replay(log: StepLog, pushing: dict) -> dict[str, torch.Tensor]:
             sums["return"] += part * counted
     return sums
 
-
-def with_overrides(pushing: dict, overrides: dict[str, float]) -> dict:
-    """A copy of the pushing section with reward weights or constants replaced by name."""
-    changed = copy.deepcopy(pushing)
-    for name, value in overrides.items():
-        section = next((s for s in ("reward_weights", "reward_constants") if name in changed[s]), None)
-        if section is None:
-            raise ValueError(f"{name!r} is neither a pushing.reward_weights nor a pushing.reward_constants key")
-        changed[section][name] = value
-    return changed
