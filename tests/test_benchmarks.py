@@ -82,7 +82,6 @@ def test_replay_pays_what_the_environment_paid_and_a_variant_changes_only_its_te
             assert torch.equal(posed[name], as_configured[name]), name
 
 
-
 def test_reward_ranking_counts_pairs_ordered_as_success_and_builds_validated_variants():
     from quadpush.benchmarks.reward_ranking import concordant_pairs, variant_config
     from quadpush.config import ConfigError
