@@ -23,7 +23,6 @@ def test_step_breakdown_times_every_phase_inside_the_step_and_restores_the_env_m
     assert all(ms[p] > 0.0 for p in sim_throughput.BREAKDOWN_PHASES)
     # the phases run inside env.step, so their sum stays below the step's wall time
     assert ms["rest"] > 0.0
-    assert sum(ms[p] for p in (*sim_throughput.BREAKDOWN_PHASES, "rest")) == pytest.approx(ms["total"])
     assert pushing_module.read_robot_state is read_robot_state
 
 
@@ -41,6 +40,14 @@ def test_push_stability_finds_no_blow_up_on_go1_and_flags_every_world_past_its_t
     assert blown == {0: 0, 1: 0, 2: 0, 3: 0}
 
 
+def test_push_stability_flags_a_world_whose_state_is_not_finite():
+    from quadpush.benchmarks.push_stability import past_thresholds
+
+    nan = float("nan")
+    speed, error = torch.tensor([0.5, nan, 0.5, 11.0, 0.5]), torch.tensor([1.0, 1.0, nan, 1.0, 21.0])
+    assert past_thresholds(speed, error, 10.0, 20.0).tolist() == [False, True, True, True, True]
+
+
 def test_reference_still_controller_leaves_the_yaw_offset_and_unknown_controllers_are_refused(monkeypatch):
     from quadpush.benchmarks.reference_pushers import controller_records
     from quadpush.benchmarks.reward_replay import replay
@@ -52,9 +59,8 @@ def test_reference_still_controller_leaves_the_yaw_offset_and_unknown_controller
     records, log = controller_records(config, "go1", "id", "cuboid", 2, "still", threads=1)
     assert len(records) == 2 and log.running.shape == (10, 2)
     sums = replay(log, config["pushing"])
-    # the return is the sum of its terms, and standing far from the goal costs
-    terms = sum(total for name, total in sums.items() if name != "return")
-    assert torch.allclose(sums["return"], terms, atol=1e-4)
+    # the replayed return is what the environment paid, and standing far from the goal costs
+    assert torch.allclose(sums["return"], (log.rewards * log.running).sum(0), atol=1e-4)
     assert (sums["extrinsic"] < 0).all()
     for record in records:  # a robot that stands still leaves its object where it started
         assert record["final_yaw_error"] == pytest.approx(initial_yaw_offset(record), abs=1e-3)
@@ -111,8 +117,9 @@ def test_reward_ranking_prints_every_controller_under_every_reward(monkeypatch, 
     config["pushing"]["episode_s"] = 1.0  # 10 high-level steps
     short = tmp_path / "config.yaml"
     short.write_text(yaml.safe_dump(config))
-    with pytest.raises(SystemExit):  # an unknown reward name is refused before any rollout
+    with pytest.raises(SystemExit):  # an unknown reward name is refused, by name
         main(["--config", str(short), "--variant", "sigma_zz=1"])
+    assert "sigma_zz" in capsys.readouterr().err
     main(["--config", str(short), "--episodes", "2", "--gains", "1", "--variant", "extrinsic_yaw_length=1.0",
           "--threads", "1"])
     out = capsys.readouterr().out

@@ -30,4 +30,5 @@ def test_two_ranks_train_in_lockstep(tmp_path):
     assert not torch.equal(ranks[0]["first_obs"], ranks[1]["first_obs"])  # each rank its own worlds
     for name, value in ranks[0]["actor"].items():
         assert torch.equal(value, ranks[1]["actor"][name]), name
-    assert sorted(p.name for p in (tmp_path / "log").glob("model_*.pt")) == ["model_0.pt", "model_1.pt"]
+    assert sorted(p.name for p in (tmp_path / "log0").glob("model_*.pt")) == ["model_0.pt", "model_1.pt"]
+    assert not list((tmp_path / "log1").glob("model_*.pt"))  # rank 1 never checkpoints

@@ -52,6 +52,7 @@ def test_figure3_draws_each_metrics_column(tmp_path):
     fig = make_figure3(["go1", "spot"], teacher, students, pdf, png)
 
     _assert_written(pdf, png)
+    assert b"/CreationDate" not in pdf.read_bytes()  # the same figure, the same bytes
     reward, position, yaw = fig.axes
     go1_teacher, go1_student, spot_teacher = reward.lines  # an empty student file draws nothing
     np.testing.assert_array_equal(go1_teacher.get_xdata(), [0, 1, 2, 3])
@@ -145,6 +146,12 @@ def _render(height: int, width: int) -> tuple[np.ndarray, list[float]]:
     closer = start.copy()
     closer[0] += 0.3
     rollout = Rollout(np.array([0.0, 0.1]), np.stack([start, closer]), (1.5, 0.0, 0.0))
+    try:  # a bad argument is checked before any OpenGL: it must not pass for "no OpenGL" (a skip)
+        offscreen_renderer(model, height, 100 * model.vis.global_.offwidth)
+    except Exception as err:
+        assert isinstance(err, ValueError) and "framebuffer width" in str(err), f"{type(err).__name__}: {err}"
+    else:
+        raise AssertionError("a frame wider than the offscreen buffer was accepted")
     with offscreen_renderer(model, height, width) as renderer:
         return render_frames(renderer, model, "go1", rollout, [0, 1], 1.0), list(rollout.times)
 

@@ -111,7 +111,7 @@ def test_robot_pushes_both_objects(trajectories):
     layout_qpos = 19  # the object's free joint follows the robot's 19 coordinates
     for name, qpos in trajectories.items():
         moved = (qpos[-1, :, layout_qpos : layout_qpos + 2] - qpos[0, :, layout_qpos : layout_qpos + 2]).norm(dim=-1)
-        assert torch.all(moved > 0.01), (name, moved)
+        assert torch.all(moved > 0.05), (name, moved)  # measured: box 9 cm, cylinder 24-25 cm
 
 
 @pytest.mark.parametrize("kind", WORLDS)

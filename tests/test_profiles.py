@@ -7,7 +7,10 @@ import subprocess
 import sys
 
 import pytest
+import yaml
+from snakemake.utils import update_config
 
+from quadpush.config import validate_config
 from snakemake_helpers import REPO
 
 
@@ -42,3 +45,12 @@ def test_local_profiles_dry_run(profile):
     out = _dry_run(profile)
     training = _job_resources(out, "walker") + _job_resources(out, "pushing_policy")
     assert len(training) == 9 and all(("gpu=1" in r) == (profile == "gpu") for r in training)
+
+
+def test_gpu_profile_configures_the_warp_backend_on_cuda():
+    profile = yaml.safe_load((REPO / "workflow/profiles/gpu/config.yaml").read_text())
+    config: dict = {}
+    for path in profile["configfiles"]:  # merged in order, as Snakemake merges them
+        update_config(config, yaml.safe_load((REPO / path).read_text()))
+    simulation = validate_config(config)["simulation"]
+    assert simulation["backend"] == "warp" and simulation["device"] == "cuda:0"

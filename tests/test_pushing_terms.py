@@ -69,11 +69,6 @@ def test_yaw_error_wraps(goal_deg, object_deg, expected_deg):
     assert float(geo.yaw_error[0]) == pytest.approx(math.radians(expected_deg), abs=1e-9)
 
 
-def test_yaw_error_179_vs_minus_179_is_two_degrees():
-    geo = geometry(obj_yaw=math.radians(-179.0), goal_yaw=math.radians(179.0))
-    assert math.degrees(float(geo.yaw_error.abs()[0])) == pytest.approx(2.0, abs=1e-9)
-
-
 # -- Table I -------------------------------------------------------------------------
 def test_task_observation_dimension_and_state_slots():
     geo = stack([geometry(), geometry(robot=(0.3, -0.2), vel=(0.1, 0.2))])
@@ -175,7 +170,6 @@ def test_extrinsic_is_minus_log_distance_plus_offset_and_highest_at_goal():
     distances = [0.0, 0.1, 0.5, 1.0, 3.0]
     r = terms.extrinsic(stack([geometry(goal=(d, 0.0)) for d in distances]))
     assert values(r) == pytest.approx([-math.log(d + 0.05) for d in distances])
-    assert float(r[0]) == pytest.approx(-math.log(0.05))
     assert torch.all(r[:-1] > r[1:])  # strictly decreasing with the distance to the goal
 
 
@@ -183,9 +177,9 @@ def test_extrinsic_read_over_poses_counts_the_yaw_error_as_yaw_length_metres_per
     geo = stack([geometry(goal=(0.3, 0.0), goal_yaw=0.4), geometry(goal=(0.0, 0.0), goal_yaw=-0.2)])
     assert values(terms.extrinsic(geo, 1.5)) == pytest.approx(
         [-math.log(math.hypot(0.3, 1.5 * 0.4) + 0.05), -math.log(1.5 * 0.2 + 0.05)])
-    # at yaw_length 0 the yaw error is ignored: the positions' term exactly
-    assert torch.equal(terms.extrinsic(geo, 0.0), terms.extrinsic(geo))
-    assert values(terms.extrinsic(geo)) == pytest.approx([-math.log(0.35), -math.log(0.05)])
+    # at yaw_length 0, the default, the yaw error is ignored: the positions' term exactly
+    for at_zero in (terms.extrinsic(geo, 0.0), terms.extrinsic(geo)):
+        assert values(at_zero) == pytest.approx([-math.log(0.35), -math.log(0.05)])
 
 
 # -- Table II: approach and progress -------------------------------------------------

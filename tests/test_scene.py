@@ -79,7 +79,7 @@ def test_goal_marker_has_no_contacts():
 def test_locomotion_scene_without_visuals_is_small():
     full = build_scene("go1").compile()
     bare = build_scene("go1", visual=False).compile()
-    assert bare.nmesh < full.nmesh or full.nmesh == 0
+    assert full.nmesh > 0 and bare.nmesh == 0
     assert scene_layout(bare, "trunk").object_body is None
     assert len(scene_layout(bare, "trunk").foot_sensor_adr) == 4
 

@@ -38,7 +38,8 @@ def test_smoke_pipeline_go1(tmp_path):
 
     cell = tmp_path / "results/eval/go1/teacher/ood_geometry/cylinder"
     first = (cell / "records.csv").read_bytes()
-    snakemake(tmp_path, "--cores", "2", "--forcerun", "evaluate", str(cell.relative_to(tmp_path) / "records.csv"))
+    (cell / "records.csv").unlink()  # so that only a rerun can bring it back
+    snakemake(tmp_path, "--cores", "2", str(cell.relative_to(tmp_path) / "records.csv"))
     assert (cell / "records.csv").read_bytes() == first
 
 

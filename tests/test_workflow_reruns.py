@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import shutil
 
 import pytest
 
@@ -58,12 +59,28 @@ def test_object_range_edit_reruns_the_affected_suites(workdir):
     assert PAPER <= changed
 
 
-def test_package_code_is_tracked_per_stage():
+@pytest.mark.parametrize(("edited", "stages"), [
+    ("evaluation/walker_report.py", {"walker_report"}),
+    ("paper/render.py", {"figure5"}),
+    ("paper/scoring.py", {"table3", "figures"}),
+    ("evaluation/pushing_eval.py", {"evaluate", "table3", "figures", "figure5"}),
+    ("sim/backend.py", {"walker", "walker_report", "pushing", "evaluate", "figure5"}),
+    ("archive.py", {"archive"}),
+])
+def test_package_code_edit_changes_the_hash_of_the_stages_that_run_it(tmp_path, monkeypatch, edited, stages):
     from quadpush import rule_params
 
-    hashes = {rule_params.source_hash(stage) for stage in rule_params.STAGE_CODE}
-    assert len(hashes) == len(set(rule_params.STAGE_CODE.values()))  # one hash per distinct code set
-    assert all(len(h) == 16 for h in hashes)
+    package = tmp_path / "quadpush"
+    shutil.copytree(rule_params.PACKAGE_ROOT, package, ignore=shutil.ignore_patterns("__pycache__"))
+    monkeypatch.setattr(rule_params, "PACKAGE_ROOT", package)
+    rule_params.source_hash.cache_clear()
+    before = {stage: rule_params.source_hash(stage) for stage in rule_params.STAGE_CODE}
+    with (package / edited).open("a") as source:
+        source.write("\n# an edit\n")
+    rule_params.source_hash.cache_clear()
+    after = {stage: rule_params.source_hash(stage) for stage in rule_params.STAGE_CODE}
+    rule_params.source_hash.cache_clear()  # the real package's hashes for later tests
+    assert {stage for stage in before if before[stage] != after[stage]} == stages
 
 
 def test_shipped_walker_is_used_unless_retrain_lists_the_robot(tmp_path):

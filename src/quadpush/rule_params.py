@@ -122,8 +122,15 @@ STAGE_CODE = {
     "walker": ("objects", "robots", "scene.py", "sim", "envs", "training"),
     "walker_report": ("objects", "robots", "scene.py", "sim", "envs", "training", "evaluation/walker_report.py"),
     "pushing": ("objects", "robots", "scene.py", "sim", "envs", "training"),
-    "evaluate": ("objects", "robots", "scene.py", "sim", "envs", "evaluation"),
-    "paper": ("paper", "evaluation/pushing_eval.py"),
+    "evaluate": ("objects", "robots", "scene.py", "sim", "envs", "evaluation/pushing_eval.py",
+                 "evaluation/mcap_log.py"),
+    "table3": ("paper/table3.py", "paper/scoring.py", "evaluation/pushing_eval.py"),
+    "figures": ("paper/figures.py", "paper/scoring.py", "paper/table3.py", "evaluation/pushing_eval.py",
+                "objects/families.py"),
+    # Figure 5 re-simulates an evaluation episode: the evaluation's code, then the renderer.
+    "figure5": ("objects", "robots", "scene.py", "sim", "envs", "evaluation/pushing_eval.py",
+                "evaluation/mcap_log.py", "paper/render.py", "paper/figures.py"),
+    "archive": ("archive.py",),
 }
 
 

@@ -26,6 +26,7 @@ rule archive:
     benchmark:
         f"{BENCH}/archive.tsv"
     params:
+        code=rule_params.source_hash("archive"),
         config=config,
         cells=[list(cell) for cell in evaluation_cells()],
         logs=[f"{RESULTS}/walkers", f"{RESULTS}/pushing", LOGS],

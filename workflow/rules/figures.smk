@@ -28,6 +28,7 @@ rule figure3:
     benchmark:
         f"{BENCH}/paper/figure3.tsv"
     params:
+        code=rule_params.source_hash("figures"),
         robots=ROBOTS,
     script:
         "../scripts/figure3.py"
@@ -50,6 +51,7 @@ rule figure4:
     benchmark:
         f"{BENCH}/paper/figure4.tsv"
     params:
+        code=rule_params.source_hash("figures"),
         cells=[list(cell) for cell in FIGURE4_CELLS],
         evaluation={k: config["evaluation"][k] for k in ("criteria",)},
     script:
@@ -75,6 +77,7 @@ rule figure5:
         f"{BENCH}/paper/figure5.tsv"
     threads: workflow.cores
     params:
+        code=rule_params.source_hash("figure5"),
         robot=FIGURE5_ROBOT,
         cfg={
             k: v

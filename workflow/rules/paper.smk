@@ -18,7 +18,7 @@ rule table3:
     benchmark:
         f"{BENCH}/paper/table3.tsv"
     params:
-        code=rule_params.source_hash("paper"),
+        code=rule_params.source_hash("table3"),
         cells=[list(cell) for cell in evaluation_cells()],
         evaluation={k: config["evaluation"][k] for k in ("criteria",)},
         objects={k: config["objects"][k] for k in ("families", "robot_scale")},

@@ -32,6 +32,12 @@ def push_command(env, noise: float, gen: torch.Generator) -> torch.Tensor:
     return command + noise * torch.randn(command.shape, generator=gen)
 
 
+def past_thresholds(speed: torch.Tensor, error: torch.Tensor, max_speed: float, max_error: float) -> torch.Tensor:
+    """Worlds whose object moves faster or lies farther from its goal than allowed, or whose
+    state is no longer finite (a NaN compares False with every threshold)."""
+    return ~(torch.isfinite(speed) & torch.isfinite(error)) | (speed > max_speed) | (error > max_error)
+
+
 def blown_up_worlds(config: dict, robot: str, worlds: int, noise: float, max_speed: float, max_error: float,
                     threads: int, seed: int = 0) -> tuple[dict[int, int], list]:
     """{world: high-level step it blew up at} over one episode per world, and the rows."""
@@ -47,7 +53,7 @@ def blown_up_worlds(config: dict, robot: str, worlds: int, noise: float, max_spe
     for step in range(env.max_episode_length):
         _, _, dones, extras = env.step(push_command(env, noise, gen))
         speed = env.backend.qvel[:, v : v + 3].float().norm(dim=-1)
-        bad = ((speed > max_speed) | (extras["final"]["position_error"] > max_error)) & ~ended
+        bad = past_thresholds(speed, extras["final"]["position_error"], max_speed, max_error) & ~ended
         for world in bad.nonzero().flatten().tolist():
             blown.setdefault(world, step)
         ended |= dones

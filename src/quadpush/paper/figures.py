@@ -58,11 +58,14 @@ def robot_colors(robots: Sequence[str]) -> dict[str, str]:
 
 
 def save(fig: Figure, *paths: str | Path) -> None:
-    """Write `fig` to each path (format from the suffix), creating parent folders."""
+    """Write `fig` to each path (format from the suffix), creating parent folders. A PDF
+    carries no creation date, so the same figure gives the same bytes (the archive's
+    checksums, a rerun that changed nothing)."""
     for path in paths:
         Path(path).parent.mkdir(parents=True, exist_ok=True)
+        metadata = {"CreationDate": None} if Path(path).suffix == ".pdf" else None
         with rc_context(STYLE):
-            fig.savefig(path, dpi=300)
+            fig.savefig(path, dpi=300, metadata=metadata)
 
 
 # -- Figure 3 ---------------------------------------------------------------------------

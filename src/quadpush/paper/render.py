@@ -72,7 +72,9 @@ def offscreen_renderer(model: mujoco.MjModel, height: int, width: int) -> mujoco
     """A mujoco.Renderer, or GLUnavailable saying how to get one."""
     try:
         return mujoco.Renderer(model, height, width)
-    except Exception as err:  # each backend fails its own way (FatalError, AttributeError, ...)
+    except (ValueError, TypeError):  # bad arguments (e.g. larger than the offscreen buffer): ours
+        raise
+    except Exception as err:  # each GL backend fails its own way (FatalError, AttributeError, ...)
         raise GLUnavailable.because(err) from err
 
 
