@@ -43,11 +43,19 @@ def test_clean_archive_verifies(archive):
     assert verify_archive(archive) == []
 
 
-def _rewrite(archive: Path, name: str, data: bytes) -> None:
+def _rewrite(archive: Path, name: str, data: bytes, rehash: bool = False) -> None:
+    """Replace one member; with `rehash`, its manifest line too (a consistent forgery)."""
+    from quadpush.archive import MANIFEST, sha256
+
     root = archive.parent / "unpacked"
     with tarfile.open(archive) as tar:
         tar.extractall(root, filter="data")
     (root / name).write_bytes(data)
+    if rehash:
+        manifest = root / MANIFEST
+        lines = [f"{sha256(root / name)}  {name}" if line.endswith(f"  {name}") else line
+                 for line in manifest.read_text().splitlines()]
+        manifest.write_text("\n".join(lines) + "\n")
     with tarfile.open(archive, "w:gz") as tar:
         for path in sorted(root.rglob("*")):
             if path.is_file():
@@ -61,23 +69,23 @@ def test_tampered_file_is_named(archive):
 
 
 def test_table_that_does_not_follow_from_the_records_is_reported(archive):
-    root = archive.parent / "unpacked"
     with tarfile.open(archive) as tar:
-        tar.extractall(root, filter="data")
-    table = root / "paper/table3.csv"
-    table.write_text(table.read_text().replace(",4,3,75.00,", ",4,4,100.00,"))
-    manifest = root / "MANIFEST.sha256"
-    from quadpush.archive import sha256
-
-    lines = [f"{sha256(table)}  paper/table3.csv" if line.endswith("  paper/table3.csv") else line
-             for line in manifest.read_text().splitlines()]
-    manifest.write_text("\n".join(lines) + "\n")
-    with tarfile.open(archive, "w:gz") as tar:
-        for path in sorted(root.rglob("*")):
-            if path.is_file():
-                tar.add(path, arcname=path.relative_to(root).as_posix())
+        table = tar.extractfile("paper/table3.csv").read().decode()
+    assert ",4,3,75.00," in table
+    _rewrite(archive, "paper/table3.csv", table.replace(",4,3,75.00,", ",4,4,100.00,").encode(), rehash=True)
     problems = verify_archive(archive)
     assert problems and all(p.startswith("paper/table3.csv row") for p in problems)
+
+
+def test_an_emptied_manifest_names_what_table3_is_recomputed_from(archive):
+    _rewrite(archive, "MANIFEST.sha256", b"")
+    assert verify_archive(archive) == [f"{name}: not in the manifest" for name in
+                                       ("config.resolved.yaml", "cells.json", "paper/table3.csv")]
+
+
+def test_an_archived_config_the_table_cannot_read_is_reported(archive):
+    _rewrite(archive, "config.resolved.yaml", b"robots: [go1]\n", rehash=True)
+    assert verify_archive(archive) == ["cannot recompute Table III from the archive: KeyError: 'evaluation'"]
 
 
 def test_truncated_archive_is_named(archive):

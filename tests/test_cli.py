@@ -44,3 +44,35 @@ def test_rerunning_a_command_keeps_the_earlier_runs_log(tmp_path):
     assert "trained 2 iterations" in log
     assert "all 2 iterations already done" in log
     assert log.count("command:") == 2
+
+
+def test_common_options_go_before_or_after_the_command_and_sets_add_up():
+    from quadpush.cli import _parser
+
+    args = _parser().parse_args(["--set", "a=1", "--threads", "3", "train-walker", "go1", "--out", "x",
+                                 "--set", "b=2", "--max-minutes", "5"])
+    assert (args.set, args.set_after, args.threads, args.max_minutes, args.config) == (["a=1"], ["b=2"], 3, 5.0,
+                                                                                       "config.yaml")
+    args = _parser().parse_args(["train-walker", "go1", "--out", "x", "--threads", "2"])
+    assert (args.set, args.threads, args.max_minutes) == ([], 2, None) and not hasattr(args, "set_after")
+
+
+@pytest.mark.parametrize(("argv", "named"), [
+    (["train-policy", "nosuch", "teacher", "--walker", str(WALKER)], "invalid choice: 'nosuch'"),
+    (["train-walker", "go1", "--set", "walker.train.learning_rate=.nan"], "walker.train.learning_rate"),
+    (["--set", "walker.train.num_envs=8", "train-walker", "go1", "--set", "walker.train.hidden_dims=[1,2"],
+     "walker.train.hidden_dims"),
+    (["train-walker", "go1", "--set", "objects.families.cuboid.ood_physics.mass=[1.5, 3.0]"],
+     "cuboid.ood_physics.mass"),
+    (["walker-report", "go1", "--policy", "EMPTY"], "not a TorchScript policy"),
+    (["train-policy", "go1", "student", "--walker", str(WALKER), "--teacher-checkpoint", "MISSING"], "no such file"),
+])
+def test_bad_input_stops_with_a_line_naming_it_before_anything_is_written(tmp_path, capsys, argv, named):
+    (tmp_path / "empty.pt").write_bytes(b"")
+    argv = [{"EMPTY": str(tmp_path / "empty.pt"), "MISSING": str(tmp_path / "missing.pt")}.get(a, a) for a in argv]
+    out = tmp_path / "out"
+    with pytest.raises(SystemExit) as stopped:
+        main(["--config", str(REPO / "config.yaml"), *argv, "--out", str(out)])
+    said = f"{stopped.value.code}\n{capsys.readouterr().err}"
+    assert named in said and "Traceback" not in said
+    assert not out.exists()

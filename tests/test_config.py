@@ -23,6 +23,14 @@ def test_repo_config_is_valid():
         (lambda c: c.update(robots=["go1", "atlas"]), "robots.1"),
         (lambda c: c["simulation"].update(backend="physx"), "simulation.backend"),
         (lambda c: c["objects"]["robot_scale"].pop("spot"), "objects.robot_scale: no entry for robot(s) spot"),
+        (lambda c: c["objects"]["episode"].update(goal_distance=[1.0, float("inf")]),
+         "objects.episode.goal_distance.1: inf is not a finite number"),
+        (lambda c: c["pushing"]["reward_weights"].update(progress=float("nan")),
+         "pushing.reward_weights.progress: nan is not a finite number"),
+        (lambda c: c["objects"]["families"]["cylinder"]["ood_geometry"].pop("height"),
+         "ood_geometry suite, cylinder: objects.families.cylinder.ood_geometry must set exactly"),
+        (lambda c: c["objects"]["families"]["cuboid"]["ood_physics"].update(mass=[1.5, 3.0]),
+         "ood_physics suite, cuboid: OOD range 'cuboid.ood_physics.mass' .* must extend beyond"),
     ],
 )
 def test_bad_config_names_the_key(edit, message):

@@ -29,6 +29,7 @@ MANIFEST = "MANIFEST.sha256"
 PROVENANCE = "provenance.json"
 RESOLVED_CONFIG = "config.resolved.yaml"
 CELLS = "cells.json"
+REQUIRED = (RESOLVED_CONFIG, CELLS, "paper/table3.csv")  # what verification recomputes Table III from
 
 
 class ArchiveError(RuntimeError):
@@ -100,29 +101,33 @@ def _check_manifest(root: Path) -> list[str]:
     manifest = root / MANIFEST
     if not manifest.is_file():
         return [f"{MANIFEST} is missing"]
-    problems = []
+    problems, listed = [], set()
     for line in manifest.read_text().splitlines():
         digest, _, name = line.partition("  ")
+        listed.add(name)
         path = root / name
         if not path.is_file():
             problems.append(f"{name}: listed in the manifest but missing")
         elif sha256(path) != digest:
             problems.append(f"{name}: SHA-256 differs from the manifest")
+    # What Table III is recomputed from must be there, and checked.
+    problems += [f"{name}: not in the manifest" for name in REQUIRED if name not in listed]
     return problems
 
 
 def _recompute_table(root: Path, scratch: Path) -> list[str]:
     from quadpush.paper.table3 import make_table3
 
-    config = yaml.safe_load((root / RESOLVED_CONFIG).read_text())
-    cells = json.loads((root / CELLS).read_text())
-    records = [str(root / f"results/eval/{r}/{p}/{s}/{f}/records.csv") for r, p, s, f in cells]
-    traces = [str(root / f"results/eval/{r}/{p}/{s}/{f}/traces.npz") for r, p, s, f in cells]
     outs = [scratch / name for name in ("table3.md", "table3.tex", "table3.csv")]
-    make_table3(cells, records, traces, config["evaluation"], config["objects"], *outs)
+    try:
+        config = yaml.safe_load((root / RESOLVED_CONFIG).read_text())
+        cells = json.loads((root / CELLS).read_text())
+        records = [str(root / f"results/eval/{r}/{p}/{s}/{f}/records.csv") for r, p, s, f in cells]
+        traces = [str(root / f"results/eval/{r}/{p}/{s}/{f}/traces.npz") for r, p, s, f in cells]
+        make_table3(cells, records, traces, config["evaluation"], config["objects"], *outs)
+    except (KeyError, TypeError, ValueError, OSError, yaml.YAMLError) as exc:  # what the table cannot read
+        return [f"cannot recompute Table III from the archive: {type(exc).__name__}: {exc}"]
     archived = root / "paper" / "table3.csv"
-    if not archived.is_file():
-        return ["paper/table3.csv is missing"]
     with archived.open() as a, outs[2].open() as b:
         old, new = list(csv.reader(a)), list(csv.reader(b))
     problems = [f"paper/table3.csv row {i}: archived {o} but recomputed {n}"

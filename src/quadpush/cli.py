@@ -8,7 +8,10 @@
         --teacher-checkpoint results/pushing/go1/teacher/checkpoint.pt --out results/pushing/go1/student
 
 `--set key=value` overrides any config key (YAML value syntax); the result is validated
-like config.yaml itself. `--max-minutes` stops training, checkpointed and exported, before
+like config.yaml itself. `--config`, `--set`, `--threads` and `--max-minutes` go before
+or after the command's name. Bad input (an unknown robot, a config error, a policy file
+that is missing or not TorchScript) stops with one line naming it, before anything is
+written. `--max-minutes` stops training, checkpointed and exported, before
 the next chunk of `save_interval` iterations would end past it; the same command resumes.
 """
 
@@ -23,8 +26,9 @@ from pathlib import Path
 import yaml
 
 from quadpush import rule_params
-from quadpush.config import load_config, validate_config
+from quadpush.config import ConfigError, load_config, validate_config
 from quadpush.logs import job_logging
+from quadpush.robots.registry import ROBOTS
 
 
 def apply_overrides(config: dict, overrides: list[str]) -> dict:
@@ -39,40 +43,83 @@ def apply_overrides(config: dict, overrides: list[str]) -> dict:
             if part not in node or not isinstance(node[part], dict):
                 raise SystemExit(f"--set {key}: no config section {part!r}")
             node = node[part]
-        node[leaf] = yaml.safe_load(value)
+        try:
+            node[leaf] = yaml.safe_load(value)
+        except yaml.YAMLError as exc:
+            raise SystemExit(f"--set {key}: {value!r} is not a YAML value ({exc.problem})") from None
     return validate_config(config)
 
 
-def main(argv: list[str] | None = None) -> None:
+def _common_options(parser: argparse.ArgumentParser, after_command: bool) -> None:
+    """The options of every command. After the command's name they default to nothing, so
+    that they override only what they name; their --set items add to those given before."""
+    def default(value):
+        return argparse.SUPPRESS if after_command else value
+
+    parser.add_argument("--config", default=default("config.yaml"))
+    parser.add_argument("--set", action="append", default=default([]), metavar="KEY=VALUE",
+                        dest="set_after" if after_command else "set")
+    parser.add_argument("--threads", type=int, default=default(1))
+    parser.add_argument("--max-minutes", type=float, default=default(None),
+                        help="wall-clock budget of a training command (resume by rerunning it)")
+
+
+def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="quadpush", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--config", default="config.yaml")
-    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
-    parser.add_argument("--threads", type=int, default=1)
-    parser.add_argument("--max-minutes", type=float, default=None,
-                        help="wall-clock budget of a training command (resume by rerunning it)")
+    _common_options(parser, after_command=False)
     sub = parser.add_subparsers(dest="command", required=True)
     walker = sub.add_parser("train-walker", help="train (or resume) a robot's walker")
-    walker.add_argument("robot")
+    walker.add_argument("robot", choices=sorted(ROBOTS))
     walker.add_argument("--out", required=True, type=Path)
     policy = sub.add_parser("train-policy", help="train (or resume) a robot's ROA teacher or its student")
-    policy.add_argument("robot")
+    policy.add_argument("robot", choices=sorted(ROBOTS))
     policy.add_argument("policy", choices=["teacher", "student"])
     policy.add_argument("--walker", required=True, type=Path, help="the frozen walker's policy.pt")
     policy.add_argument("--teacher-checkpoint", type=Path, help="the teacher's checkpoint.pt (student only)")
     policy.add_argument("--out", required=True, type=Path)
     report = sub.add_parser("walker-report", help="tracking report of a trained walker")
-    report.add_argument("robot")
+    report.add_argument("robot", choices=sorted(ROBOTS))
     report.add_argument("--policy", required=True, type=Path)
     report.add_argument("--out", required=True, type=Path)
+    for command in (walker, policy, report):
+        _common_options(command, after_command=True)
     verify = sub.add_parser("verify", help="check a reviewer archive and recompute Table III from it")
     verify.add_argument("archive", type=Path)
+    return parser
+
+
+def _check_inputs(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None:
+    """Input files exist, and policies load as TorchScript, before any output is written."""
+    import torch
+
+    files = {"--walker": getattr(args, "walker", None), "--policy": getattr(args, "policy", None),
+             "--teacher-checkpoint": getattr(args, "teacher_checkpoint", None)}
+    for option, path in files.items():
+        if not isinstance(path, Path):  # not this command's (train-policy's `policy` is a name)
+            continue
+        if not path.is_file():
+            parser.error(f"{option} {path}: no such file")
+        if option != "--teacher-checkpoint":
+            try:
+                torch.jit.load(str(path), map_location="cpu")
+            except Exception as exc:  # torch raises RuntimeError or ValueError, by format
+                parser.error(f"{option} {path}: not a TorchScript policy ({type(exc).__name__}: "
+                             f"{str(exc).splitlines()[0]})")
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = _parser()
     args = parser.parse_args(argv)
     if args.command == "verify":
         raise SystemExit(_verify(args.archive))
     if args.command == "train-policy" and (args.policy == "student") != (args.teacher_checkpoint is not None):
         parser.error("--teacher-checkpoint is required for the student and only for it")
-    config = apply_overrides(load_config(args.config), args.set)
+    try:
+        config = apply_overrides(load_config(args.config), args.set + getattr(args, "set_after", []))
+    except ConfigError as exc:
+        parser.exit(2, f"quadpush: {exc}\n")
+    _check_inputs(parser, args)
     sim = config["simulation"]
     budget_s = None if args.max_minutes is None else 60.0 * args.max_minutes
     args.out.mkdir(parents=True, exist_ok=True)
