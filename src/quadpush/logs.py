@@ -19,13 +19,15 @@ def job_logging(log_path: str | Path, level: int = logging.INFO, append: bool = 
     `append` keeps what earlier runs wrote: the CLI resumes training by rerunning the
     same command, and each run's log is part of the record. Snakemake jobs start afresh.
 
-    An exception is written to the log with its traceback before it propagates, so the
-    log Snakemake points at says what failed and where.
+    An exception is written to the log file with its traceback before it propagates, so
+    the log Snakemake points at says what failed and where; the terminal gets it once,
+    from Python, as it propagates.
     """
     log_path = Path(log_path)
     log_path.parent.mkdir(parents=True, exist_ok=True)
     root = logging.getLogger("quadpush")
-    handlers = [logging.FileHandler(log_path, mode="a" if append else "w"), logging.StreamHandler(sys.stderr)]
+    terminal = logging.StreamHandler(sys.stderr)
+    handlers = [logging.FileHandler(log_path, mode="a" if append else "w"), terminal]
     for handler in handlers:
         handler.setFormatter(logging.Formatter(FORMAT))
         root.addHandler(handler)
@@ -33,6 +35,7 @@ def job_logging(log_path: str | Path, level: int = logging.INFO, append: bool = 
     try:
         yield root
     except BaseException:
+        root.removeHandler(terminal)
         root.error("job failed:\n%s", traceback.format_exc())
         raise
     finally:
