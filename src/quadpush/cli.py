@@ -50,6 +50,27 @@ def apply_overrides(config: dict, overrides: list[str]) -> dict:
     return validate_config(config)
 
 
+def _existing_file(value: str) -> Path:
+    """argparse type: a file that exists (checked while parsing, before any output)."""
+    path = Path(value)
+    if not path.is_file():
+        raise argparse.ArgumentTypeError(f"{path}: no such file")
+    return path
+
+
+def _torchscript_file(value: str) -> Path:
+    """argparse type: a file that loads as a TorchScript policy."""
+    import torch
+
+    path = _existing_file(value)
+    try:
+        torch.jit.load(str(path), map_location="cpu")
+    except Exception as exc:  # torch raises RuntimeError or ValueError, by format
+        raise argparse.ArgumentTypeError(
+            f"{path}: not a TorchScript policy ({type(exc).__name__}: {str(exc).splitlines()[0]})") from None
+    return path
+
+
 def _common_options(parser: argparse.ArgumentParser, after_command: bool) -> None:
     """The options of every command. After the command's name they default to nothing, so
     that they override only what they name; their --set items add to those given before."""
@@ -75,37 +96,18 @@ def _parser() -> argparse.ArgumentParser:
     policy = sub.add_parser("train-policy", help="train (or resume) a robot's ROA teacher or its student")
     policy.add_argument("robot", choices=sorted(ROBOTS))
     policy.add_argument("policy", choices=["teacher", "student"])
-    policy.add_argument("--walker", required=True, type=Path, help="the frozen walker's policy.pt")
-    policy.add_argument("--teacher-checkpoint", type=Path, help="the teacher's checkpoint.pt (student only)")
+    policy.add_argument("--walker", required=True, type=_torchscript_file, help="the frozen walker's policy.pt")
+    policy.add_argument("--teacher-checkpoint", type=_existing_file, help="the teacher's checkpoint.pt (student only)")
     policy.add_argument("--out", required=True, type=Path)
     report = sub.add_parser("walker-report", help="tracking report of a trained walker")
     report.add_argument("robot", choices=sorted(ROBOTS))
-    report.add_argument("--policy", required=True, type=Path)
+    report.add_argument("--policy", required=True, type=_torchscript_file)
     report.add_argument("--out", required=True, type=Path)
     for command in (walker, policy, report):
         _common_options(command, after_command=True)
     verify = sub.add_parser("verify", help="check a reviewer archive and recompute Table III from it")
     verify.add_argument("archive", type=Path)
     return parser
-
-
-def _check_inputs(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None:
-    """Input files exist, and policies load as TorchScript, before any output is written."""
-    import torch
-
-    files = {"--walker": getattr(args, "walker", None), "--policy": getattr(args, "policy", None),
-             "--teacher-checkpoint": getattr(args, "teacher_checkpoint", None)}
-    for option, path in files.items():
-        if not isinstance(path, Path):  # not this command's (train-policy's `policy` is a name)
-            continue
-        if not path.is_file():
-            parser.error(f"{option} {path}: no such file")
-        if option != "--teacher-checkpoint":
-            try:
-                torch.jit.load(str(path), map_location="cpu")
-            except Exception as exc:  # torch raises RuntimeError or ValueError, by format
-                parser.error(f"{option} {path}: not a TorchScript policy ({type(exc).__name__}: "
-                             f"{str(exc).splitlines()[0]})")
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -119,7 +121,6 @@ def main(argv: list[str] | None = None) -> None:
         config = apply_overrides(load_config(args.config), args.set + getattr(args, "set_after", []))
     except ConfigError as exc:
         parser.exit(2, f"quadpush: {exc}\n")
-    _check_inputs(parser, args)
     sim = config["simulation"]
     budget_s = None if args.max_minutes is None else 60.0 * args.max_minutes
     args.out.mkdir(parents=True, exist_ok=True)

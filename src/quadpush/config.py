@@ -68,7 +68,7 @@ def validate_config(config: dict, schema_path: Path = SCHEMA_PATH) -> dict:
     schema = yaml.safe_load(schema_path.read_text())
     validator = Validator(schema)
     errors = sorted(validator.iter_errors(config), key=lambda e: list(e.absolute_path))
-    lines = [f"{_dotted(e.absolute_path)}: {e.message}" for e in errors] or list(_non_finite(config))
+    lines = [f"{_dotted(e.absolute_path)}: {e.message}" for e in errors] + list(_non_finite(config))
     if lines:
         raise ConfigError("invalid config:\n  " + "\n  ".join(lines))
     missing = [r for r in config["robots"] if r not in config["objects"]["robot_scale"]]

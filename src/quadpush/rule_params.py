@@ -117,19 +117,18 @@ def evaluation_params(config: dict, robot: str) -> dict:
 
 PACKAGE_ROOT = Path(__file__).resolve().parent
 # The package code each stage runs, beyond its own script (which Snakemake tracks itself).
+_SIMULATION = ("objects", "robots", "scene.py", "sim", "envs")
+_EVALUATION = (*_SIMULATION, "evaluation/pushing_eval.py", "evaluation/mcap_log.py")
 STAGE_CODE = {
     "objects": ("objects",),
-    "walker": ("objects", "robots", "scene.py", "sim", "envs", "training"),
-    "walker_report": ("objects", "robots", "scene.py", "sim", "envs", "training", "evaluation/walker_report.py"),
-    "pushing": ("objects", "robots", "scene.py", "sim", "envs", "training"),
-    "evaluate": ("objects", "robots", "scene.py", "sim", "envs", "evaluation/pushing_eval.py",
-                 "evaluation/mcap_log.py"),
+    "walker": (*_SIMULATION, "training"),
+    "walker_report": (*_SIMULATION, "training", "evaluation/walker_report.py"),
+    "pushing": (*_SIMULATION, "training"),
+    "evaluate": _EVALUATION,
     "table3": ("paper/table3.py", "paper/scoring.py", "evaluation/pushing_eval.py"),
     "figures": ("paper/figures.py", "paper/scoring.py", "paper/table3.py", "evaluation/pushing_eval.py",
                 "objects/families.py"),
-    # Figure 5 re-simulates an evaluation episode: the evaluation's code, then the renderer.
-    "figure5": ("objects", "robots", "scene.py", "sim", "envs", "evaluation/pushing_eval.py",
-                "evaluation/mcap_log.py", "paper/render.py", "paper/figures.py"),
+    "figure5": (*_EVALUATION, "paper/render.py", "paper/figures.py"),  # re-simulates an evaluation episode
     "archive": ("archive.py",),
 }
 
