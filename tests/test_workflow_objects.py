@@ -42,19 +42,18 @@ def test_chair_edit_reruns_chair_prototypes_and_tables(workdir):
     assert changed == prototypes | tables
 
 
-def test_bad_key_stops_with_its_name(tmp_path):
+@pytest.mark.parametrize(
+    ("family", "key", "value", "message"),
+    [
+        ("cuboid", "mas", [1.0, 2.0], "objects.families.cuboid.id"),
+        ("cylinder", "radius", [0.3, 0.3], "objects.families.cylinder.id.radius: empty range"),
+    ],
+    ids=["unknown key", "empty range"],
+)
+def test_bad_id_range_stops_with_its_name(tmp_path, family, key, value, message):
     config = read_repo_config()
-    config["objects"]["families"]["cuboid"]["id"]["mas"] = [1.0, 2.0]
+    config["objects"]["families"][family]["id"][key] = value
     write_config(tmp_path, config)
     result = snakemake(tmp_path, "-n", "objects", check=False)
     assert result.returncode != 0
-    assert "objects.families.cuboid.id" in result.stdout + result.stderr
-
-
-def test_empty_range_stops_with_its_name(tmp_path):
-    config = read_repo_config()
-    config["objects"]["families"]["cylinder"]["id"]["radius"] = [0.3, 0.3]
-    write_config(tmp_path, config)
-    result = snakemake(tmp_path, "-n", "objects", check=False)
-    assert result.returncode != 0
-    assert "objects.families.cylinder.id.radius: empty range" in result.stdout + result.stderr
+    assert message in result.stdout + result.stderr
