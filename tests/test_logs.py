@@ -20,4 +20,3 @@ def test_a_failed_job_leaves_its_traceback_in_the_log_and_not_twice_on_the_termi
     err = capsys.readouterr().err
     assert "started" in err and "job failed" not in err  # Python prints the propagating traceback itself
     assert not logging.getLogger("quadpush").handlers  # nothing left attached after the job
-

@@ -45,7 +45,7 @@ def test_chair_edit_reruns_chair_prototypes_and_tables(workdir):
 @pytest.mark.parametrize(
     ("family", "key", "value", "message"),
     [
-        ("cuboid", "mas", [1.0, 2.0], "objects.families.cuboid.id"),
+        ("cuboid", "mas", [1.0, 2.0], "objects.families.cuboid.id: 'mas' is not one of"),
         ("cylinder", "radius", [0.3, 0.3], "objects.families.cylinder.id.radius: empty range"),
     ],
     ids=["unknown key", "empty range"],
