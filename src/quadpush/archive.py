@@ -25,6 +25,8 @@ from pathlib import Path
 
 import yaml
 
+from quadpush.numerics import cpu_description
+
 MANIFEST = "MANIFEST.sha256"
 PROVENANCE = "provenance.json"
 RESOLVED_CONFIG = "config.resolved.yaml"
@@ -52,7 +54,7 @@ def _git(*args: str) -> str:
 
 
 def provenance(detailed_summary: str) -> dict:
-    """Git commit and dirty flag, exact package versions, machine, Snakemake's summary."""
+    """Git commit and dirty flag, exact package versions, machine and CPU, Snakemake's summary."""
     return {
         "git_commit": _git("rev-parse", "HEAD"),
         "git_dirty": _git("status", "--porcelain", "--untracked-files=no") not in ("", "unknown"),
@@ -60,6 +62,7 @@ def provenance(detailed_summary: str) -> dict:
         "platform": platform.platform(),
         "machine": platform.machine(),
         "processor": platform.processor(),
+        "cpu": cpu_description(),  # outcomes depend on the CPU's kernels: quadpush.numerics
         "packages": sorted(f"{d.metadata['Name']}=={d.version}" for d in metadata.distributions()),
         "snakemake_detailed_summary": detailed_summary,
     }
