@@ -9,7 +9,7 @@ import sys
 
 import pytest
 
-from quadpush.numerics import AVX2_KERNELS, cpu_description, cpu_flags, pin_cpu_kernels
+from quadpush.numerics import KERNEL_PINS, cpu_description, cpu_flags, pin_cpu_kernels
 
 
 AVX2_FLAGS = {"sse4_2", "avx", "avx2", "fma"}
@@ -17,8 +17,8 @@ AVX2_FLAGS = {"sse4_2", "avx", "avx2", "fma"}
 
 def test_sets_every_variable_on_x86_64_with_avx2():
     environ = {}
-    assert pin_cpu_kernels(environ, "x86_64", AVX2_FLAGS) == AVX2_KERNELS
-    assert environ == AVX2_KERNELS
+    assert pin_cpu_kernels(environ, "x86_64", AVX2_FLAGS) == KERNEL_PINS
+    assert environ == KERNEL_PINS
 
 
 @pytest.mark.parametrize("flags", [set(), {"sse4_2", "avx"}, {"avx2"}])
@@ -33,7 +33,7 @@ def test_a_variable_the_user_set_wins():
     added = pin_cpu_kernels(environ, "AMD64", AVX2_FLAGS)
     assert "ATEN_CPU_CAPABILITY" not in added
     assert environ["ATEN_CPU_CAPABILITY"] == "default"
-    assert environ["MKL_CBWR"] == "AVX2"
+    assert environ["MKL_CBWR"] == "COMPATIBLE"
 
 
 @pytest.mark.parametrize("machine", ["aarch64", "arm64", "ppc64le"])
@@ -46,9 +46,9 @@ def test_nothing_set_on_other_architectures(machine):
 def _after_import(preset: dict[str, str]) -> tuple[dict[str, str], str]:
     """The pinned variables and torch's CPU capability in a fresh interpreter that imports
     quadpush, then torch, with only `preset` of the variables set beforehand."""
-    env = {k: v for k, v in os.environ.items() if k not in AVX2_KERNELS} | preset
-    code = ("import json, os, quadpush, torch; from quadpush.numerics import AVX2_KERNELS; "
-            "print(json.dumps([{k: os.environ.get(k) for k in AVX2_KERNELS}, torch.backends.cpu.get_cpu_capability()]))")
+    env = {k: v for k, v in os.environ.items() if k not in KERNEL_PINS} | preset
+    code = ("import json, os, quadpush, torch; from quadpush.numerics import KERNEL_PINS; "
+            "print(json.dumps([{k: os.environ.get(k) for k in KERNEL_PINS}, torch.backends.cpu.get_cpu_capability()]))")
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True).stdout
     variables, capability = json.loads(out)
     return variables, capability
@@ -65,7 +65,7 @@ def test_cpu_flags_reads_the_flags_line(tmp_path):
                     reason="the pin is for x86-64 CPUs with AVX2")
 def test_import_quadpush_pins_torch_before_it_loads():
     variables, capability = _after_import({})
-    assert variables == AVX2_KERNELS
+    assert variables == KERNEL_PINS
     # AVX2 on any host that has it, never AVX-512 (which torch picks unpinned where it can)
     assert capability in {"AVX2", "DEFAULT"}
     variables, capability = _after_import({"ATEN_CPU_CAPABILITY": "default"})
@@ -78,7 +78,7 @@ def test_cpu_description_names_model_vector_flags_and_pins(tmp_path):
     described = cpu_description(cpuinfo, {"MKL_CBWR": "AVX2"})
     assert described["model"] == "AMD EPYC"
     assert described["vector_flags"] == ["avx", "avx2", "avx512f", "fma", "sse4_2"]
-    assert described["kernel_pins"] == {key: ("AVX2" if key == "MKL_CBWR" else None) for key in AVX2_KERNELS}
+    assert described["kernel_pins"] == {key: ("AVX2" if key == "MKL_CBWR" else None) for key in KERNEL_PINS}
 
 
 def test_archive_provenance_records_the_cpu():

@@ -1,15 +1,16 @@
-"""Pin the CPU math libraries' vector kernels to AVX2, so that x86-64 hosts agree.
+"""Pin the CPU math libraries' kernels, so that x86-64 machines round alike.
 
-torch, MKL, oneDNN and OpenBLAS pick their kernels by the host CPU when they load (AVX2 on
-one machine, AVX-512 on another), and the kernels round differently. A pushing episode is
-chaotic in such rounding: on one host, one Go1 Table III cell (500 episodes) kept 5 of 500
-records unchanged, and its C1 successes went from 53 to 63, when only torch's kernels were
-switched from AVX2 to generic ones (docs/benchmarks.md, "Outcomes depend on the CPU's
-kernels"). With these variables every x86-64 host with AVX2 asks for the same kernels; on
-this project's AVX2 development host the pin changes no result. A variable already set in
-the environment wins. Nothing is set on other architectures, nor where the CPU's flags
-(Linux's /proc/cpuinfo) do not show AVX2 and FMA: torch trusts ATEN_CPU_CAPABILITY
-without checking the CPU, so asking for AVX2 there would stop on an illegal instruction.
+torch, MKL, oneDNN and OpenBLAS pick their kernels by the CPU when they load (AVX2 on one
+machine, AVX-512 on another, vendor-specific paths in MKL), and the kernels round
+differently. A pushing episode is chaotic in such rounding: on one machine, switching only
+torch's kernels from AVX2 to generic ones left 5 of a Go1 Table III cell's 500 records
+unchanged and moved its C1 successes from 53 to 63 (docs/benchmarks.md, "Outcomes depend
+on the CPU's kernels"). With these variables every x86-64 CPU with AVX2 and FMA asks for
+the same kernels: torch's and oneDNN's AVX2 ones, OpenBLAS's Haswell (AVX2) ones, and
+MKL's COMPATIBLE branch. A variable already set in the environment wins. Nothing is set on
+other architectures, nor where the CPU's flags (Linux's /proc/cpuinfo) do not show AVX2
+and FMA: torch trusts ATEN_CPU_CAPABILITY without checking the CPU, so asking for AVX2
+there would stop on an illegal instruction.
 
 The libraries read the variables once, when they load, so this runs at `import quadpush`,
 before any of them (the Snakefile, the CLI and the stage scripts import quadpush first);
@@ -23,9 +24,12 @@ import platform
 from collections.abc import MutableMapping
 from pathlib import Path
 
-AVX2_KERNELS = {
+KERNEL_PINS = {
     "ATEN_CPU_CAPABILITY": "avx2",  # torch's own vectorized kernels
-    "MKL_CBWR": "AVX2",  # MKL (torch's BLAS on x86-64): conditional numerical reproducibility
+    # MKL, torch's BLAS on x86-64, in its reproducibility mode. Its AVX2 branch is for Intel
+    # CPUs (on AMD it runs as AUTO, the CPU's own dispatch); COMPATIBLE (SSE2) runs alike
+    # on both, and cost nothing measurable in a walker report (23.8-26.7 s against 24.0 s).
+    "MKL_CBWR": "COMPATIBLE",
     "ONEDNN_MAX_CPU_ISA": "AVX2",  # oneDNN, torch's other kernel library
     "OPENBLAS_CORETYPE": "Haswell",  # OpenBLAS (numpy's BLAS): Haswell = AVX2 kernels
 }
@@ -60,17 +64,17 @@ def cpu_description(cpuinfo: Path = Path("/proc/cpuinfo"),
     return {
         "model": fields.get("model name", "unknown"),
         "vector_flags": sorted(f for f in flags if f in {"sse4_2", "avx", "fma"} or f.startswith(("avx2", "avx512"))),
-        "kernel_pins": {key: environ.get(key) for key in AVX2_KERNELS},
+        "kernel_pins": {key: environ.get(key) for key in KERNEL_PINS},
     }
 
 
 def pin_cpu_kernels(environ: MutableMapping[str, str] = os.environ, machine: str | None = None,
                     flags: set[str] | None = None) -> dict[str, str]:
-    """Set each of AVX2_KERNELS not already in `environ` on an x86-64 CPU with AVX2 and
+    """Set each of KERNEL_PINS not already in `environ` on an x86-64 CPU with AVX2 and
     FMA; return what was set."""
     machine = platform.machine() if machine is None else machine
     if machine.lower() not in X86_64 or not NEEDED_FLAGS <= (cpu_flags() if flags is None else flags):
         return {}
-    added = {key: value for key, value in AVX2_KERNELS.items() if key not in environ}
+    added = {key: value for key, value in KERNEL_PINS.items() if key not in environ}
     environ.update(added)
     return added
