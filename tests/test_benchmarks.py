@@ -125,3 +125,19 @@ def test_reward_ranking_prints_every_controller_under_every_reward(monkeypatch, 
     out = capsys.readouterr().out
     for row in ("| still |", "| scripted |", "| steering 1 |", f"| {short} |", "| extrinsic_yaw_length=1.0 |"):
         assert row in out, row
+
+
+def test_kernel_reproduction_compares_world_by_world():
+    from quadpush.benchmarks.kernel_reproduction import compare_reports
+
+    reference = {"commands": [[0.1, 0.0, 0.2], [0.5, -0.1, 0.0], [0.0, 0.3, -0.4]],
+                 "per_world_planar_speed_error": [0.05, 0.08, 0.11], "per_world_yaw_rate_error": [0.1, 0.2, 0.3],
+                 "fell": [False, True, False]}
+    assert compare_reports(reference, reference) == {
+        "worlds": 3, "identical_worlds": 3, "max_error_difference": 0.0, "falls_here": [1], "falls_reference": [1]}
+    drifted = {**reference, "per_world_yaw_rate_error": [0.1, 0.2, 0.3 + 1e-12], "fell": [True, True, False]}
+    result = compare_reports(drifted, reference)
+    assert (result["identical_worlds"], result["falls_here"]) == (1, [0, 1])
+    assert 0 < result["max_error_difference"] < 1e-11
+    with pytest.raises(ValueError, match="different commands"):
+        compare_reports({**reference, "commands": reference["commands"][::-1]}, reference)

@@ -74,9 +74,11 @@ def test_import_quadpush_pins_torch_before_it_loads():
 
 def test_cpu_description_names_model_vector_flags_and_pins(tmp_path):
     cpuinfo = tmp_path / "cpuinfo"
-    cpuinfo.write_text("processor\t: 0\nmodel name\t: AMD EPYC\nflags\t\t: fpu sse4_2 avx avx2 fma avx512f aes\n")
+    cpuinfo.write_text("processor\t: 0\nvendor_id\t: AuthenticAMD\ncpu family\t: 25\nmodel\t\t: 1\n"
+                       "model name\t: AMD EPYC\nflags\t\t: fpu sse4_2 avx avx2 fma avx512f aes\n")
     described = cpu_description(cpuinfo, {"MKL_CBWR": "AVX2"})
     assert described["model"] == "AMD EPYC"
+    assert described["vendor_family_model"] == "AuthenticAMD/25/1"
     assert described["vector_flags"] == ["avx", "avx2", "avx512f", "fma", "sse4_2"]
     assert described["kernel_pins"] == {key: ("AVX2" if key == "MKL_CBWR" else None) for key in KERNEL_PINS}
 

@@ -63,6 +63,7 @@ def cpu_description(cpuinfo: Path = Path("/proc/cpuinfo"),
     flags = set(fields.get("flags", "").split())
     return {
         "model": fields.get("model name", "unknown"),
+        "vendor_family_model": "/".join(fields.get(k, "?") for k in ("vendor_id", "cpu family", "model")),
         "vector_flags": sorted(f for f in flags if f in {"sse4_2", "avx", "fma"} or f.startswith(("avx2", "avx512"))),
         "kernel_pins": {key: environ.get(key) for key in KERNEL_PINS},
     }
