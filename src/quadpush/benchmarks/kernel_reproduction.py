@@ -3,8 +3,8 @@
     python -m quadpush.benchmarks.kernel_reproduction
     python -m quadpush.benchmarks.kernel_reproduction --write-reference   # on the reference machine
 
-Reruns the Go1 walker's tracking report as config.yaml's `walker.report` sets it (64
-seeded 20 s episodes with pushes, MuJoCo C, about 30 s on 2 cores) and compares it world by
+Reruns the Go1 walker's tracking report as config.yaml's `walker.report` sets it, at 64
+worlds (64 seeded 20 s episodes with pushes, MuJoCo C, about 40 s on 2 cores) and compares it world by
 world with the reference report made on the development machine under the kernel pins of
 `quadpush.numerics` (assets/pretrained/go1/walker/report_reference.json, which also names
 that machine's CPU). Equal errors in every world mean the same trajectories; a machine
@@ -25,6 +25,7 @@ from quadpush.numerics import cpu_description
 
 REFERENCE = Path("assets/pretrained/go1/walker/report_reference.json")
 PER_WORLD = ("per_world_planar_speed_error", "per_world_yaw_rate_error")
+WORLDS = 64
 
 
 def compare_reports(here: dict, reference: dict) -> dict:
@@ -53,7 +54,7 @@ def main() -> None:
     args = parser.parse_args()
     config = load_config(args.config)
     report = tracking_report("go1", args.policy, rule_params.walker_params(config, "go1"), config["simulation"],
-                             config["walker"]["report"], threads=args.threads)
+                             {**config["walker"]["report"], "num_envs": WORLDS}, threads=args.threads)
     report["cpu"] = cpu_description()
     if args.write_reference:
         args.reference.write_text(json.dumps(report, indent=1))
