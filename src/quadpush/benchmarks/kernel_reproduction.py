@@ -4,12 +4,13 @@
     python -m quadpush.benchmarks.kernel_reproduction --write-reference   # on the reference machine
 
 Reruns the Go1 walker's tracking report as config.yaml's `walker.report` sets it, at 64
-worlds (64 seeded 20 s episodes with pushes, MuJoCo C, about 40 s on 2 cores) and compares it world by
-world with the reference report made on the development machine under the kernel pins of
-`quadpush.numerics` (assets/pretrained/go1/walker/report_reference.json, which also names
-that machine's CPU). Equal errors in every world mean the same trajectories; a machine
-whose CPU kernels round otherwise drifts into other episodes (docs/benchmarks.md,
-"Outcomes depend on the CPU's kernels"). Prints both CPUs and the comparison.
+worlds (64 seeded 20 s episodes with pushes, MuJoCo C, about 40 s on 2 cores), and
+compares it world by world with the reference report made on the development machine
+under the kernel pins of `quadpush.numerics` (assets/pretrained/go1/walker/
+report_reference.json, which also names that machine's CPU). Equal errors in every world
+mean the same trajectories; a machine whose CPU kernels round otherwise drifts into other
+episodes (docs/benchmarks.md, "Outcomes depend on the CPU's kernels"). Prints both CPUs
+and the comparison; the result does not depend on `--threads` (1, 2 and 4 checked).
 """
 
 from __future__ import annotations
