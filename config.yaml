@@ -159,7 +159,7 @@ walker:
   retrain: []
   report:                         # fixed, seeded evaluation of each walker
     # 256 episodes resolve a fall rate to 0.4 points (at 64 one fall is 1.6, against a 2%
-    # target); about 60-85 s a robot on 2 cores. The first 64 commands are the 64 of before.
+    # target); 59-83 s a robot on 2 cores (2026-12-17). The first 64 commands are the 64 of before.
     num_envs: 256
     episode_s: 20.0
     seed: 1
