@@ -15,7 +15,7 @@ simulation:
   # CPU backend: MuJoCo C, one MjModel/MjData per world. "warp": MuJoCo Warp.
   backend: mujoco
   device: cpu            # torch device of training/evaluation: cpu, or cuda:N with backend warp
-  seed: 0
+  seed: 0                # the worlds' draws; in training also torch's (initial weights, action noise)
   # Optional caps on the constraint solver's Newton and line-search iterations, for both
   # backends (default: the Menagerie models' 100 and 50, which every shipped policy used).
   # On a GPU every world of a batch iterates as long as its slowest one, so a cap of 10/10

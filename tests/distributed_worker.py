@@ -22,6 +22,7 @@ walker, rank = config["walker"], current_rank()
 env = walker_env("go1", walker, config["simulation"], rank.share(walker["train"]["num_envs"]), 1,
                  rank.seed(0), "cpu")
 # A log folder per rank (a real launch shares one), so that the test sees who checkpointed.
-runner = run_training(env, runner_config(walker["train"], OBS_GROUPS), 2, out / f"log{rank.rank}", "cpu")
+runner = run_training(env, runner_config(walker["train"], OBS_GROUPS), 2, out / f"log{rank.rank}", "cpu",
+                      seed=rank.seed(0))
 torch.save({"actor": runner.alg.actor.state_dict(), "num_envs": env.num_envs,
             "first_obs": env.get_observations()["policy"][0].clone()}, out / f"rank{rank.rank}.pt")

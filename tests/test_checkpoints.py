@@ -20,11 +20,11 @@ SMALL = ["walker.train.num_envs=4", "walker.train.num_steps_per_env=4", "walker.
          "walker.train.hidden_dims=[16]"]
 
 
-def _train(log_dir, iterations):
+def _train(log_dir, iterations, seed=0):
     config = apply_overrides(load_config(REPO / "config.yaml"), SMALL)
     walker = config["walker"]
     env = walker_env("go1", walker, config["simulation"], 4, 1, seed=0, device="cpu")
-    return run_training(env, runner_config(walker["train"], OBS_GROUPS), iterations, log_dir, "cpu")
+    return run_training(env, runner_config(walker["train"], OBS_GROUPS), iterations, log_dir, "cpu", seed=seed)
 
 
 def test_resume_after_kill_continues_from_last_checkpoint(tmp_path):
@@ -40,6 +40,21 @@ def test_a_resumed_run_spreads_its_fresh_worlds_over_the_episode(tmp_path):
     runner = _train(tmp_path, 3)  # a new process: its worlds all start at step 0
     # one iteration of 4 steps later, from random episode steps rather than all from 0
     assert int(runner.env.episode_length_buf.max()) > 4
+
+
+def _weights(runner):
+    return [p.detach().clone() for p in runner.alg.actor.parameters()]
+
+
+def test_the_same_seed_trains_the_same_weights_and_another_seed_does_not(tmp_path):
+    """rsl-rl seeds nothing itself: without run_training's seed, two fresh runs start
+    from different weights and draw different action noise."""
+    first = _weights(_train(tmp_path / "a", 2, seed=3))
+    torch.rand(5)  # whatever ran before must not matter
+    again = _weights(_train(tmp_path / "b", 2, seed=3))
+    other = _weights(_train(tmp_path / "c", 2, seed=4))
+    assert all(torch.equal(x, y) for x, y in zip(first, again, strict=True))
+    assert not all(torch.equal(x, y) for x, y in zip(first, other, strict=True))
 
 
 def test_corrupt_checkpoint_is_named_and_skipped(tmp_path, caplog):
@@ -58,10 +73,10 @@ def test_time_budget_stops_at_a_chunk_boundary_and_resume_goes_on(tmp_path):
     walker = config["walker"]
     env = walker_env("go1", walker, config["simulation"], 4, 1, seed=0, device="cpu")
     cfg = runner_config(walker["train"], OBS_GROUPS)
-    runner = run_training(env, cfg, 10, tmp_path, "cpu", time_budget_s=1e-6)
+    runner = run_training(env, cfg, 10, tmp_path, "cpu", seed=0, time_budget_s=1e-6)
     assert runner.current_learning_iteration == 1  # one chunk of save_interval iterations, then out of time
     assert checkpoints(tmp_path)[0].name == "model_1.pt"
-    runner = run_training(env, cfg, 4, tmp_path, "cpu", time_budget_s=3600.0)
+    runner = run_training(env, cfg, 4, tmp_path, "cpu", seed=0, time_budget_s=3600.0)
     assert runner.current_learning_iteration == 3
     assert checkpoints(tmp_path)[0].name == "model_3.pt"
 

@@ -20,10 +20,16 @@ from quadpush.training.metrics import write_metrics_csv
 log = logging.getLogger(__name__)
 
 
-def run_training(env: VecEnv, train_cfg: dict, iterations: int, log_dir: str | Path, device: str,
-                 init_from: str | Path | None = None, time_budget_s: float | None = None,
+def run_training(env: VecEnv, train_cfg: dict, iterations: int, log_dir: str | Path, device: str, *,
+                 seed: int, init_from: str | Path | None = None, time_budget_s: float | None = None,
                  update_threads: int = 1) -> OnPolicyRunner:
     """Train for `iterations` in total, resuming from the newest readable checkpoint in `log_dir`.
+
+    rsl-rl seeds nothing: the networks' initial weights, the action noise, the episode
+    spread and the mini-batch order all draw from torch's global generator, so `seed`
+    seeds it here (the environment has its own). A fresh run is then repeatable on one
+    machine; a resumed run reseeds with `seed` + its first iteration, so the same resume
+    repeats too (though not the uninterrupted run: the generator's state is not saved).
 
     rsl-rl saves `model_<it>.pt` every `save_interval` iterations and at the end, so a
     killed run loses at most `save_interval` iterations. A fresh run starts from the
@@ -33,6 +39,7 @@ def run_training(env: VecEnv, train_cfg: dict, iterations: int, log_dir: str | P
     """
     log_dir = Path(log_dir)
     log_dir.mkdir(parents=True, exist_ok=True)
+    torch.manual_seed(seed)
     runner = Runner(env, train_cfg, log_dir=str(log_dir), device=device)
     start = 0
     resume = latest_readable(log_dir)
@@ -45,6 +52,7 @@ def run_training(env: VecEnv, train_cfg: dict, iterations: int, log_dir: str | P
         runner.load(str(resume), map_location=device)
         start = runner.current_learning_iteration + 1
         runner.current_learning_iteration = start
+        torch.manual_seed(seed + start)
         log.info("resuming from %s at iteration %d of %d", resume, start, iterations)
     remaining = iterations - start
     if remaining <= 0:

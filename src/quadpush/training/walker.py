@@ -35,10 +35,10 @@ def train_walker(robot_name: str, walker_cfg: dict, sim_cfg: dict, out_dir: str 
     train = walker_cfg["train"]
     out_dir = Path(out_dir)
     rank = current_rank()
-    env = walker_env(robot_name, walker_cfg, sim_cfg, rank.share(train["num_envs"]), threads, rank.seed(sim_cfg["seed"]),
-                     rank.device(device))
+    seed = rank.seed(sim_cfg["seed"])
+    env = walker_env(robot_name, walker_cfg, sim_cfg, rank.share(train["num_envs"]), threads, seed, rank.device(device))
     log.info("%s walker: %d envs on %s, %d iterations", robot_name, env.num_envs, sim_cfg["backend"], train["iterations"])
     log_dir = out_dir / "train"
     runner = run_training(env, runner_config(train, OBS_GROUPS), train["iterations"], log_dir, str(env.device),
-                          time_budget_s=time_budget_s, update_threads=threads)
+                          seed=seed, time_budget_s=time_budget_s, update_threads=threads)
     finish(runner, log_dir, out_dir / "policy.pt", out_dir / "checkpoint.pt", out_dir / "metrics.csv")
