@@ -39,6 +39,8 @@ def test_windows_average_only_the_iterations_every_run_logged():
     assert means == [3.0, 20.0]
     rows = tw.window_table([a, b], [POSITION], window=2)
     assert rows[2:] == ["| 1-1 | 2 / 10 |", "| 3-3 | 4 / 30 |"]
+    success = {"task/success_C1": {0: 0.25, 1: 0.5}}
+    assert tw.window_table([success], ["task/success_C1"], window=2)[2] == "| 0-1 | 37.5% |"
 
 
 def test_takeoff_reads_the_window_ending_at_the_iteration_and_waits_for_it():

@@ -63,10 +63,15 @@ def window_table(runs: Sequence[Run], columns: Sequence[str], window: int) -> li
         for column in columns:
             shared, means = window_means(runs, column, start, start + window - 1)
             logged += shared
-            cells.append(" / ".join(f"{m:.3g}" for m in means))
+            cells.append(" / ".join(_format(column, m) for m in means))
         if logged:
             lines.append(f"| {min(logged)}-{max(logged)} | " + " | ".join(cells) + " |")
     return lines
+
+
+def _format(column: str, value: float) -> str:
+    """Success rates as percentages (as docs/modelling.md's tables print them), the rest to 3 digits."""
+    return f"{100 * value:.1f}%" if "success" in column else f"{value:.3g}"
 
 
 def took_off(run: Run, iteration: int, metres: float, window: int) -> bool | None:
