@@ -95,7 +95,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("runs", nargs="+", help="metrics.csv files or training log folders")
     parser.add_argument("--window", type=int, default=25)
-    parser.add_argument("--column", action="append", dest="columns", help=f"repeatable; default: those of {', '.join(DEFAULT_COLUMNS)} logged")
+    parser.add_argument("--column", action="append", dest="columns",
+                        help=f"repeatable; default: those of {', '.join(DEFAULT_COLUMNS)} logged")
     parser.add_argument("--takeoff", type=parse_takeoff, metavar="ITERATION:METRES")
     args = parser.parse_args(argv)
     runs = [load_run(path) for path in args.runs]

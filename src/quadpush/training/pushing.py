@@ -85,8 +85,8 @@ def train_policy(robot: str, policy: str, walker_path: str | Path, cfg: dict, ou
     out_dir = Path(out_dir)
     log_dir = out_dir / "train"
     runner = run_training(env, roa_runner_config(pushing, student_only=policy == "student"), iterations, log_dir,
-                          str(env.device), seed=seeded["simulation"]["seed"], init_from=teacher_checkpoint, time_budget_s=time_budget_s,
-                          update_threads=threads)
+                          str(env.device), seed=seeded["simulation"]["seed"], init_from=teacher_checkpoint,
+                          time_budget_s=time_budget_s, update_threads=threads)
     if iterations == 0 and not any(log_dir.glob("model_*.pt")):
         runner.save(str(log_dir / "model_0.pt"))  # the student is the teacher run's own student encoder
     export = export_teacher if policy == "teacher" else export_student
