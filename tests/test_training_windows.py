@@ -62,3 +62,9 @@ def test_main_exit_status_says_which_runs_took_off(tmp_path, capsys):
     assert "flat.csv: still on the plateau" in out
     with pytest.raises(SystemExit):
         tw.main([str(tmp_path / "up.csv"), "--takeoff", "150"])
+
+
+def test_main_names_a_missing_run_instead_of_a_traceback(tmp_path, capsys):
+    assert tw.main([str(tmp_path / "nothing.csv")]) == 3
+    assert "nothing.csv" in capsys.readouterr().err
+

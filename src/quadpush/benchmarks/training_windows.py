@@ -13,7 +13,8 @@ column, so the runs' means cover the same iterations.
 plateau: the mean final object-goal distance over the window ending at ITERATION must be
 below METRES (docs/modelling.md: the runs that learned to push were under 1.3 m by
 iteration 150; one that did not stayed at 1.34-1.42 m). Exits 1 if a run has not, 2 if it
-has not logged that far yet, so a driver script can stop and reseed.
+has not logged that far yet, so a driver script can stop and reseed; 3 if a run's file or
+folder does not exist.
 """
 
 from __future__ import annotations
@@ -99,6 +100,10 @@ def main(argv: Sequence[str] | None = None) -> int:
                         help=f"repeatable; default: those of {', '.join(DEFAULT_COLUMNS)} logged")
     parser.add_argument("--takeoff", type=parse_takeoff, metavar="ITERATION:METRES")
     args = parser.parse_args(argv)
+    missing = [path for path in args.runs if not Path(path).exists()]
+    if missing:
+        print(f"no such metrics.csv or training folder: {', '.join(missing)}", file=sys.stderr)
+        return 3
     runs = [load_run(path) for path in args.runs]
     columns = args.columns or [c for c in DEFAULT_COLUMNS if any(c in run for run in runs)]
     print("\n".join(window_table(runs, columns, args.window)))
