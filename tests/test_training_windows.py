@@ -43,20 +43,20 @@ def test_windows_average_only_the_iterations_every_run_logged():
     assert tw.window_table([success], ["task/success_C1"], window=2)[2] == "| 0-1 | 37.5% |"
 
 
-def test_takeoff_reads_the_window_ending_at_the_iteration_and_waits_for_it():
-    flat = {POSITION: {i: 1.4 for i in range(200)}}
-    falling = {POSITION: {i: 1.5 - i / 400 for i in range(200)}}  # 1.13-1.19 m over 125-149
-    assert tw.took_off(falling, 149, 1.3, 25) is True
-    assert tw.took_off(flat, 149, 1.3, 25) is False
-    assert tw.took_off({POSITION: {0: 1.0}}, 149, 1.3, 25) is None
+def test_takeoff_reads_the_window_before_the_iteration_and_waits_for_it():
+    falling = {i: 1.5 - i / 400 for i in range(150)}  # a 150-iteration run: 1.13-1.19 m over 125-149
+    assert tw.took_off({POSITION: falling}, 150, 1.3, 25) is True
+    assert tw.took_off({POSITION: {i: 1.4 for i in range(150)}}, 150, 1.3, 25) is False
+    assert tw.took_off({POSITION: falling}, 151, 1.3, 25) is None
+    assert tw.took_off({POSITION: {**falling, 124: 100.0}}, 150, 1.3, 25) is True  # outside 125-149
 
 
 def test_main_exit_status_says_which_runs_took_off(tmp_path, capsys):
     _write_csv(tmp_path / "up.csv", {i: 1.5 - i / 50 for i in range(20)})
     _write_csv(tmp_path / "flat.csv", {i: 1.45 for i in range(20)})
-    assert tw.main([str(tmp_path / "up.csv"), "--window", "5", "--takeoff", "19:1.3"]) == 0
-    assert tw.main([str(tmp_path / "up.csv"), str(tmp_path / "flat.csv"), "--window", "5", "--takeoff", "19:1.3"]) == 1
-    assert tw.main([str(tmp_path / "up.csv"), "--window", "5", "--takeoff", "40:1.3"]) == 2
+    assert tw.main([str(tmp_path / "up.csv"), "--window", "5", "--takeoff", "20:1.3"]) == 0
+    assert tw.main([str(tmp_path / "up.csv"), str(tmp_path / "flat.csv"), "--window", "5", "--takeoff", "20:1.3"]) == 1
+    assert tw.main([str(tmp_path / "up.csv"), "--window", "5", "--takeoff", "21:1.3"]) == 2
     out = capsys.readouterr().out
     assert "| 15-19 | 1.16 / 1.45 | -23 / -23 |" in out
     assert "flat.csv: still on the plateau" in out

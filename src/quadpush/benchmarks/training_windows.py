@@ -10,7 +10,7 @@ window of `--window` iterations with each run's mean of every `--column`, runs s
 column, so the runs' means cover the same iterations.
 
 `--takeoff ITERATION:METRES` asks whether a pushing policy has left the standing-still
-plateau: the mean final object-goal distance over the window ending at ITERATION must be
+plateau: the mean final object-goal distance over the window before ITERATION must be
 below METRES (docs/modelling.md: the runs that learned to push were under 1.3 m by
 iteration 150; one that did not stayed at 1.34-1.42 m). Exits 1 if a run has not, 2 if it
 has not logged that far yet, so a driver script can stop and reseed; 3 if a run's file or
@@ -76,12 +76,13 @@ def _format(column: str, value: float) -> str:
 
 
 def took_off(run: Run, iteration: int, metres: float, window: int) -> bool | None:
-    """Whether the final-position-error mean over the window ending at `iteration` is below
-    `metres`; None if the run has not logged `iteration` yet."""
+    """Whether the final-position-error mean over the `window` iterations before `iteration`
+    (a run of `iteration` iterations ends at `iteration` - 1) is below `metres`; None if the
+    run has not logged that far yet."""
     errors = run.get(POSITION_COLUMN, {})
-    if not errors or max(errors) < iteration:
+    if not errors or max(errors) < iteration - 1:
         return None
-    _, (mean,) = window_means([run], POSITION_COLUMN, iteration - window + 1, iteration)
+    _, (mean,) = window_means([run], POSITION_COLUMN, iteration - window, iteration - 1)
     return mean < metres
 
 
@@ -113,7 +114,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     verdicts = [took_off(run, iteration, metres, args.window) for run in runs]
     for path, verdict in zip(args.runs, verdicts, strict=True):
         state = {True: "took off", False: "still on the plateau", None: "not logged that far"}[verdict]
-        print(f"{path}: {state} (final position error over iterations {iteration - args.window + 1}-{iteration}, "
+        print(f"{path}: {state} (final position error over iterations {iteration - args.window}-{iteration - 1}, "
               f"threshold {metres} m)")
     if None in verdicts:
         return 2
