@@ -210,9 +210,6 @@ pushing:
     tau: 0.8            # upright threshold on cos(theta_up) (~37 deg)
     dwell_pos: 0.15     # [m] c_t counts steps inside C1 ...
     dwell_yaw_deg: 15.0 # ... position and yaw tolerances
-  # The teacher trains with extrinsic_yaw_length 0 (G a position) until this iteration,
-  # then as configured; 0: as configured from the start (docs/modelling.md, "Rewards").
-  extrinsic_yaw_from_iteration: 0
   termination:
     object_tilt: 0.8    # [rad] object knocked over
     max_goal_distance: 4.0  # [m] object pushed far away from the goal (x size_scale)

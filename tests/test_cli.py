@@ -34,34 +34,6 @@ def test_train_policy_teacher_then_student(tmp_path):
     assert "trained 2 iterations" in (tmp_path / "teacher/train-policy.log").read_text()
 
 
-def test_teacher_reads_the_extrinsic_goal_as_a_position_until_the_switch_iteration(tmp_path, monkeypatch):
-    from quadpush.envs import pushing_terms
-
-    yaw_lengths = []
-    extrinsic = pushing_terms.extrinsic
-    monkeypatch.setattr(pushing_terms, "extrinsic", lambda geo, length: yaw_lengths.append(length) or extrinsic(
-        geo, length))
-    sets = [*TINY, "pushing.reward_constants.extrinsic_yaw_length=1.5", "pushing.extrinsic_yaw_from_iteration=1"]
-    main(["--config", str(REPO / "config.yaml"), *_sets(sets), "train-policy", "go1", "teacher",
-          "--walker", str(WALKER), "--out", str(tmp_path)])
-    assert yaw_lengths == [0.0] * 4 + [1.5] * 4  # iteration 0, then iteration 1: 4 steps each
-    assert "resuming from" in (tmp_path / "train-policy.log").read_text()
-
-
-def test_reward_phases_switch_only_when_the_pose_reading_is_on():
-    from quadpush.training.pushing import reward_phases
-
-    pose = {"extrinsic_yaw_length": 1.0, "d_e": 1.0}
-    position = {**pose, "extrinsic_yaw_length": 0.0}
-    assert reward_phases({"reward_constants": pose, "extrinsic_yaw_from_iteration": 150}, 1500) == [
-        (150, position), (1500, pose)]
-    assert reward_phases({"reward_constants": pose, "extrinsic_yaw_from_iteration": 0}, 1500) == [(1500, pose)]
-    assert reward_phases({"reward_constants": position, "extrinsic_yaw_from_iteration": 150}, 1500) == [
-        (1500, position)]
-    assert reward_phases({"reward_constants": pose, "extrinsic_yaw_from_iteration": 2000}, 1500) == [
-        (1500, position)]
-
-
 def test_rerunning_a_command_keeps_the_earlier_runs_log(tmp_path):
     """Resuming is rerunning the command, so the job log of every run must survive."""
     teacher = ["--config", str(REPO / "config.yaml"), *_sets(TINY), "train-policy", "go1", "teacher",

@@ -239,7 +239,7 @@ properties:
   pushing:
     type: object
     additionalProperties: false
-    required: [high_level_decimation, episode_s, train_pool_size, reward_weights, reward_constants, extrinsic_yaw_from_iteration, termination, train, roa, student, retrain]
+    required: [high_level_decimation, episode_s, train_pool_size, reward_weights, reward_constants, termination, train, roa, student, retrain]
     properties:
       retrain:
         type: array
@@ -265,7 +265,6 @@ properties:
       high_level_decimation: {type: integer, minimum: 1}
       episode_s: {type: number, exclusiveMinimum: 0}
       train_pool_size: {type: integer, minimum: 1}
-      extrinsic_yaw_from_iteration: {type: integer, minimum: 0}
       reward_weights:
         type: object
         required: &weights [intrinsic, extrinsic, behind_box, toward_goal_velocity, progress, pose_precision, yaw_precision, settle, tangent_penalty, success_dwell, micro_precision, upright_dense, upright_threshold, termination]

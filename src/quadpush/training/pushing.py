@@ -4,7 +4,6 @@ the student (adaptation-only iterations in which the student's latent drives the
 from __future__ import annotations
 
 import logging
-import time
 from pathlib import Path
 
 import torch
@@ -16,7 +15,6 @@ from quadpush.robots.registry import get_robot
 from quadpush.scene import build_scene, physics_options
 from quadpush.sim.factory import make_backend
 from quadpush.sim.object_params import batch_from_variants
-from quadpush.training.checkpoints import PATTERN, latest_readable
 from quadpush.training.distributed import current_rank
 from quadpush.training.ppo_config import runner_config
 from quadpush.training.roa import export_student, export_teacher
@@ -69,28 +67,6 @@ def roa_runner_config(pushing_cfg: dict, student_only: bool) -> dict:
     return base
 
 
-def reward_phases(pushing_cfg: dict, iterations: int) -> list[tuple[int, dict]]:
-    """The teacher's training as (iterations to train up to, reward constants) phases.
-
-    With `extrinsic_yaw_from_iteration` K > 0 the extrinsic term reads G as a position
-    (yaw length 0) until iteration K and as a pose from K on: from scratch the pose
-    reading left the standing-still plateau in one of three runs, the position reading in
-    every run (docs/modelling.md, "Rewards").
-    """
-    constants = pushing_cfg["reward_constants"]
-    switch = pushing_cfg["extrinsic_yaw_from_iteration"]
-    if switch == 0 or constants["extrinsic_yaw_length"] == 0:
-        return [(iterations, constants)]
-    position = {**constants, "extrinsic_yaw_length": 0.0}
-    return [(iterations, position)] if switch >= iterations else [(switch, position), (iterations, constants)]
-
-
-def trained_through(log_dir: Path) -> int:
-    """The iteration of the newest checkpoint in `log_dir` (-1 if none)."""
-    newest = latest_readable(log_dir)
-    return -1 if newest is None else int(PATTERN.search(newest.name).group(1))
-
-
 def train_policy(robot: str, policy: str, walker_path: str | Path, cfg: dict, out_dir: str | Path,
                  teacher_checkpoint: str | Path | None = None, threads: int = 1,
                  time_budget_s: float | None = None) -> None:
@@ -108,16 +84,9 @@ def train_policy(robot: str, policy: str, walker_path: str | Path, cfg: dict, ou
     log.info("%s %s: %d envs on %s, %d iterations", robot, policy, env.num_envs, sim["backend"], iterations)
     out_dir = Path(out_dir)
     log_dir = out_dir / "train"
-    runner_cfg = roa_runner_config(pushing, student_only=policy == "student")
-    phases = reward_phases(pushing, iterations) if policy == "teacher" else [(iterations, pushing["reward_constants"])]
-    began = time.monotonic()
-    for until, constants in phases:
-        env.cfg = {**env.cfg, "reward_constants": constants}
-        left_s = None if time_budget_s is None else time_budget_s - (time.monotonic() - began)
-        runner = run_training(env, runner_cfg, until, log_dir, str(env.device), seed=seeded["simulation"]["seed"],
-                              init_from=teacher_checkpoint, time_budget_s=left_s, update_threads=threads)
-        if trained_through(log_dir) < until - 1:
-            break  # out of time inside this phase: a rerun resumes it
+    runner = run_training(env, roa_runner_config(pushing, student_only=policy == "student"), iterations, log_dir,
+                          str(env.device), seed=seeded["simulation"]["seed"], init_from=teacher_checkpoint,
+                          time_budget_s=time_budget_s, update_threads=threads)
     if iterations == 0 and not any(log_dir.glob("model_*.pt")):
         runner.save(str(log_dir / "model_0.pt"))  # the student is the teacher run's own student encoder
     export = export_teacher if policy == "teacher" else export_student
