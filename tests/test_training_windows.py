@@ -67,4 +67,3 @@ def test_main_exit_status_says_which_runs_took_off(tmp_path, capsys):
 def test_main_names_a_missing_run_instead_of_a_traceback(tmp_path, capsys):
     assert tw.main([str(tmp_path / "nothing.csv")]) == 3
     assert "nothing.csv" in capsys.readouterr().err
-
