@@ -11,8 +11,8 @@ column, so the runs' means cover the same iterations.
 
 `--takeoff ITERATION:METRES` asks whether a pushing policy has left the standing-still
 plateau: the mean final object-goal distance over the window before ITERATION must be
-below METRES (docs/modelling.md: the runs that learned to push were under 1.3 m by
-iteration 150; one that did not stayed at 1.34-1.42 m). Exits 1 if a run has not, 2 if it
+below METRES (docs/modelling.md: the runs that learned to push were under 1.3 m over
+iterations 125-149; those that did not were at 1.37-1.40 m). Exits 1 if a run has not, 2 if it
 has not logged that far yet, so a driver script can stop and reseed; 3 if a run's file or
 folder does not exist.
 """
@@ -75,14 +75,20 @@ def _format(column: str, value: float) -> str:
     return f"{100 * value:.1f}%" if "success" in column else f"{value:.3g}"
 
 
+def takeoff_window(iteration: int, window: int) -> tuple[int, int]:
+    """The `window` iterations before `iteration`, first and last: a run of `iteration`
+    iterations ends at `iteration` - 1."""
+    return iteration - window, iteration - 1
+
+
 def took_off(run: Run, iteration: int, metres: float, window: int) -> bool | None:
-    """Whether the final-position-error mean over the `window` iterations before `iteration`
-    (a run of `iteration` iterations ends at `iteration` - 1) is below `metres`; None if the
-    run has not logged that far yet."""
+    """Whether the final-position-error mean over `takeoff_window` is below `metres`; None
+    if the run has not logged that far yet."""
+    first, last = takeoff_window(iteration, window)
     errors = run.get(POSITION_COLUMN, {})
-    if not errors or max(errors) < iteration - 1:
+    if not errors or max(errors) < last:
         return None
-    _, (mean,) = window_means([run], POSITION_COLUMN, iteration - window, iteration - 1)
+    _, (mean,) = window_means([run], POSITION_COLUMN, first, last)
     return mean < metres
 
 
@@ -112,10 +118,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
     iteration, metres = args.takeoff
     verdicts = [took_off(run, iteration, metres, args.window) for run in runs]
+    first, last = takeoff_window(iteration, args.window)
     for path, verdict in zip(args.runs, verdicts, strict=True):
         state = {True: "took off", False: "still on the plateau", None: "not logged that far"}[verdict]
-        print(f"{path}: {state} (final position error over iterations {iteration - args.window}-{iteration - 1}, "
-              f"threshold {metres} m)")
+        print(f"{path}: {state} (final position error over iterations {first}-{last}, threshold {metres} m)")
     if None in verdicts:
         return 2
     return 0 if all(verdicts) else 1
