@@ -1,18 +1,19 @@
 """Training runs side by side: window means of their per-iteration metrics, and a takeoff check.
 
     python -m quadpush.benchmarks.training_windows assets/pretrained/go1/teacher/metrics.csv DIR/train
-    python -m quadpush.benchmarks.training_windows DIR/train --takeoff 150:1.3
+    python -m quadpush.benchmarks.training_windows DIR/train --takeoff 250:1.3
 
 Each run is a metrics.csv (what a finished `train-policy` writes) or a training log folder
 (its TensorBoard event files, readable while the run is going). Prints one markdown row per
 window of `--window` iterations with each run's mean of every `--column`, runs separated by
-" / ": the tables of docs/modelling.md. Iterations count only where every run logged the
+" / ": the tables of docs/training_log.md. Iterations count only where every run logged the
 column, so the runs' means cover the same iterations.
 
 `--takeoff ITERATION:METRES` asks whether a pushing policy has left the standing-still
 plateau: the mean final object-goal distance over the window before ITERATION must be
-below METRES (docs/modelling.md: the runs that learned to push were under 1.3 m over
-iterations 125-149; those that did not were at 1.37-1.40 m). Exits 1 if a run has not, 2 if it
+below METRES (docs/training_log.md: a run that never learned to push in 280 iterations
+was at 1.34 m over iterations 225-249, while one that learned late, from about iteration
+190, was at 1.30 m over 125-149 and 1.13 m over 200-224). Exits 1 if a run has not, 2 if it
 has not logged that far yet, so a driver script can stop and reseed; 3 if a run's file or
 folder does not exist.
 """
@@ -71,7 +72,7 @@ def window_table(runs: Sequence[Run], columns: Sequence[str], window: int) -> li
 
 
 def _format(column: str, value: float) -> str:
-    """Success rates as percentages (as docs/modelling.md's tables print them), the rest to 3 digits."""
+    """Success rates as percentages (as docs/training_log.md's tables print them), the rest to 3 digits."""
     return f"{100 * value:.1f}%" if "success" in column else f"{value:.3g}"
 
 
@@ -95,7 +96,7 @@ def took_off(run: Run, iteration: int, metres: float, window: int) -> bool | Non
 def parse_takeoff(text: str) -> tuple[int, float]:
     iteration, sep, metres = text.partition(":")
     if not sep:
-        raise argparse.ArgumentTypeError(f"--takeoff {text!r}: expected ITERATION:METRES, e.g. 150:1.3")
+        raise argparse.ArgumentTypeError(f"--takeoff {text!r}: expected ITERATION:METRES, e.g. 250:1.3")
     return int(iteration), float(metres)
 
 
