@@ -165,11 +165,11 @@ def walker() -> torch.nn.Module:
 
 
 def push_env(rows: list[ObjectVariant] = ROWS, threads: int = 2, fixed_rows: bool = True, seed: int = 0,
-             n: int | None = None) -> PushingEnv:
+             n: int | None = None, pushing_cfg: dict = CFG["pushing"]) -> PushingEnv:
     spec = build_scene("go1", rows[0], visual=False)
     backend = _backend(spec, n=len(rows) if n is None else n, threads=threads)
     pool = EpisodePool(rows, batch_from_variants(rows), backend.device)
-    return PushingEnv(backend, ROBOT, walker(), pool, CFG["pushing"], CFG["walker"], fixed_rows=fixed_rows, seed=seed)
+    return PushingEnv(backend, ROBOT, walker(), pool, pushing_cfg, CFG["walker"], fixed_rows=fixed_rows, seed=seed)
 
 
 def _rest_height(row: ObjectVariant) -> float:
@@ -395,3 +395,18 @@ def test_pushing_same_seed_is_bit_identical_across_thread_counts():
     obs_b, rew_b = rollout(1)
     assert torch.equal(obs_a, obs_b) and torch.equal(rew_a, rew_b)
 
+
+
+def test_pushing_without_reward_config_pays_nothing_and_steps_the_same():
+    """Evaluation jobs get no reward settings (rule_params.evaluation_params): the rollout,
+    and so every record, must not depend on them."""
+    unscored_cfg = {k: v for k, v in CFG["pushing"].items() if k not in ("reward_weights", "reward_constants")}
+    scored, unscored = push_env(), push_env(pushing_cfg=unscored_cfg)
+    for k in range(10):
+        actions = _fixed_actions(k, dim=3)
+        obs_a, rew_a, done_a, extras_a = scored.step(actions)
+        obs_b, rew_b, done_b, extras_b = unscored.step(actions)
+        assert rew_a.abs().sum() > 0 and rew_b.eq(0).all()
+        assert torch.equal(obs_a["policy"], obs_b["policy"]) and torch.equal(done_a, done_b)
+        for key, value in extras_a["final"].items():
+            assert torch.equal(value, extras_b["final"][key]), key

@@ -22,7 +22,7 @@ WORLDS = 16
 def _episodes(controller: str) -> tuple[torch.Tensor, torch.Tensor]:
     """(final position errors, episode returns) of WORLDS ID cuboid rows."""
     config = load_config(REPO / "config.yaml")
-    cfg = rule_params.evaluation_params(config, "go1")
+    cfg = rule_params.scored_evaluation_params(config, "go1")
     rows = sample_variant_table(config["objects"], "go1", "id", "cuboid", WORLDS, 0)
     walker = torch.jit.load(str(REPO / "assets/pretrained/go1/walker/policy.pt")).eval()
     env = eval_env("go1", rows, {}, walker, cfg["simulation"], cfg["pushing"], cfg["walker"], 1.0, threads=2)

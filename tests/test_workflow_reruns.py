@@ -50,6 +50,17 @@ def test_reward_edit_of_a_robot_with_a_shipped_walker_keeps_it(workdir):
     assert {p for p in changed if "/go1/" in p} == {"results/walkers/go1/report.json", "results/walkers/go1/report.png"}
 
 
+def test_pushing_reward_edit_retrains_the_trained_policies_only(workdir):
+    # anymal_c's pushing policies train (on its trained walker, BASE); go1's and spot's are
+    # shipped, and no evaluation record holds the reward, so their evaluations stay.
+    changed = _after_edit(workdir, lambda c: c["pushing"]["reward_constants"].update(extrinsic_yaw_length=1.0))
+    upstream = changed - _paper_only(changed)
+    assert {"results/pushing/anymal_c/teacher/policy.pt", "results/pushing/anymal_c/student/policy.pt",
+            "results/eval/anymal_c/student/id/cuboid/records.csv"} <= upstream
+    assert all("/anymal_c/" in path for path in upstream)
+    assert PAPER <= changed
+
+
 def test_object_range_edit_reruns_the_affected_suites(workdir):
     changed = _after_edit(workdir, lambda c: c["objects"]["families"]["cuboid"]["ood_physics"].update(mass=[0.4, 8.0]))
     upstream = changed - _paper_only(changed)

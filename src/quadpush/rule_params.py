@@ -104,15 +104,25 @@ def pushing_params(config: dict, robot: str) -> dict:
 
 
 def evaluation_params(config: dict, robot: str) -> dict:
-    """What an evaluation job reads (never the success criteria: those are scored later)."""
+    """What an evaluation job's records depend on: never the success criteria (those are
+    scored later), nor the Table II reward, which no record holds. So an edit to a reward
+    weight or constant retrains what the workflow trains (and re-evaluates it, through its
+    new policy file), but leaves the evaluations of shipped policies alone."""
     return {
         "simulation": config["simulation"],
-        "pushing": {k: config["pushing"][k] for k in
-                    ("high_level_decimation", "episode_s", "reward_weights", "reward_constants", "termination")},
+        "pushing": {k: config["pushing"][k] for k in ("high_level_decimation", "episode_s", "termination")},
         "walker": {k: config["walker"][k] for k in ("action_clip", "termination")},
         "robot_scale": config["objects"]["robot_scale"][robot],
         "mcap_episodes": config["evaluation"]["mcap_episodes"],
     }
+
+
+def scored_evaluation_params(config: dict, robot: str) -> dict:
+    """`evaluation_params` with the Table II reward, for benchmarks and tests that read
+    the reward an evaluation rollout earns (`PushingEnv` pays none without it)."""
+    params = evaluation_params(config, robot)
+    params["pushing"].update({k: config["pushing"][k] for k in ("reward_weights", "reward_constants")})
+    return params
 
 
 PACKAGE_ROOT = Path(__file__).resolve().parent

@@ -90,7 +90,7 @@ def controller_records(config: dict, robot: str, suite: str, family: str, episod
     if controller not in CONTROLLERS:
         raise ValueError(f"unknown controller {controller!r}; choose from {CONTROLLERS}")
     rows = sample_variant_table(config["objects"], robot, suite, family, episodes, seed)
-    env = walker_env(robot, rows, {}, shipped_walker(robot), rule_params.evaluation_params(config, robot), threads)
+    env = walker_env(robot, rows, {}, shipped_walker(robot), rule_params.scored_evaluation_params(config, robot), threads)
     still = torch.zeros(episodes, 3)
     gain = steer_gain if controller == "steering" else 0.0
     return record_rollout(env, lambda obs: still if controller == "still" else scripted_command(env, gain, steer_cap))

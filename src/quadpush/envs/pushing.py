@@ -55,11 +55,13 @@ class PushingEnv(VecEnv):
                  cfg: dict, walker_cfg: dict, size_scale: float = 1.0, fixed_rows: bool = False,
                  seed: int = 0):
         """`fixed_rows`: world i always resets to row i and every step's extras carry the
-        pre-reset state under "final" (evaluation); otherwise rows are drawn at random."""
+        pre-reset state under "final" (evaluation); otherwise rows are drawn at random.
+        A `cfg` without "reward_weights" (an evaluation's) pays zero reward."""
         if fixed_rows and len(pool) != backend.num_worlds:
             raise ValueError(f"fixed_rows needs one row per world: {len(pool)} rows, {backend.num_worlds} worlds")
         self.backend, self.robot, self.walker, self.pool, self.cfg = backend, robot, walker, pool, cfg
         self.fixed_rows = fixed_rows
+        self.scored = "reward_weights" in cfg
         self.device = backend.device
         self.num_envs = backend.num_worlds
         self.num_actions = ACTION_DIM
@@ -162,13 +164,16 @@ class PushingEnv(VecEnv):
         self.prev_action = command
         self.state, self.geo = state, self._geometry(state)
         self.episode_length_buf += 1
-        self.dwell = terms.dwell_update(self.dwell, self.geo, self.cfg["reward_constants"])
         terminated = (
             self._fallen(state)
             | self.object_tilted()
             | (self.geo.d_bg > self.max_goal_distance)
         )
-        rewards = self._rewards(terminated)
+        if self.scored:
+            self.dwell = terms.dwell_update(self.dwell, self.geo, self.cfg["reward_constants"])
+            rewards = self._rewards(terminated)
+        else:
+            rewards = torch.zeros(self.num_envs, device=self.device)
         self.prev_d_bg = self.geo.d_bg
 
         time_outs = self.episode_length_buf >= self.max_episode_length
@@ -196,7 +201,7 @@ class PushingEnv(VecEnv):
         q = self.backend.layout.object_qpos
         return {"row": self.row.clone(), "position_error": self.geo.d_bg.clone(),
                 "yaw_error": self.geo.yaw_error.abs(), "fallen": self._fallen(self.state),
-                "dwell": self.dwell.clone(), "done": dones.clone(),
+                "done": dones.clone(),
                 "robot_pose": self.backend.qpos[:, 0:7].float().clone(),
                 "object_pose": self.backend.qpos[:, q : q + 7].float().clone(),
                 "goal_xy": self.goal_xy.clone(), "goal_yaw": self.goal_yaw.clone()}
