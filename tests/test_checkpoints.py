@@ -4,15 +4,18 @@ from __future__ import annotations
 
 import logging
 import types
+import zipfile
+from pathlib import Path
 
 import pytest
+import rsl_rl
 import torch
 
 from quadpush.cli import apply_overrides
 from quadpush.config import load_config
 from quadpush.training.checkpoints import CheckpointError, checkpoints, latest_readable, read_checkpoint
 from quadpush.training.ppo_config import runner_config
-from quadpush.training.session import run_training, threaded_updates
+from quadpush.training.session import finish, run_training, threaded_updates
 from quadpush.training.walker import OBS_GROUPS, walker_env
 from snakemake_helpers import REPO
 
@@ -33,6 +36,15 @@ def test_resume_after_kill_continues_from_last_checkpoint(tmp_path):
     runner = _train(tmp_path, 4)
     assert runner.current_learning_iteration == 3
     assert [p.name for p in checkpoints(tmp_path)][:2] == ["model_3.pt", "model_2.pt"]
+
+
+def test_the_exported_policy_names_no_source_file(tmp_path):
+    runner = _train(tmp_path / "train", 1)
+    finish(runner, tmp_path / "train", tmp_path / "policy.pt", tmp_path / "checkpoint.pt", tmp_path / "metrics.csv")
+    rsl_rl_dir = str(Path(rsl_rl.__file__).parent.parent)
+    with zipfile.ZipFile(tmp_path / "policy.pt") as archive:
+        assert not [name for name in archive.namelist() if rsl_rl_dir.encode() in archive.read(name)]
+    assert torch.jit.load(str(tmp_path / "policy.pt"))(torch.zeros(1, 48)).shape == (1, 12)
 
 
 def test_a_resumed_run_spreads_its_fresh_worlds_over_the_episode(tmp_path):

@@ -16,6 +16,7 @@ from quadpush.training.distributed import Runner, current_rank
 
 from quadpush.training.checkpoints import latest_readable, read_checkpoint
 from quadpush.training.metrics import write_metrics_csv
+from quadpush.training.torchscript_files import drop_debug_records
 
 log = logging.getLogger(__name__)
 
@@ -98,8 +99,8 @@ def _out_of_time(elapsed: float, next_chunk_s: float, budget_s: float | None) ->
 def finish(runner: OnPolicyRunner, log_dir: str | Path, policy_out: str | Path, checkpoint_out: str | Path,
            metrics_out: str | Path, export: Callable[[torch.nn.Module, Path], None] | None = None) -> None:
     """Export the deterministic policy (TorchScript, normalizer inside; `export(actor, path)`
-    when given, else rsl-rl's own export), copy the final checkpoint and write the
-    per-iteration metrics CSV. Only the main process of a distributed run writes."""
+    when given, else rsl-rl's own export) without the source paths of this machine, copy
+    the final checkpoint and write the per-iteration metrics CSV. Only the main process of a distributed run writes."""
     if not current_rank().is_main:
         return
     policy_out = Path(policy_out)
@@ -107,6 +108,7 @@ def finish(runner: OnPolicyRunner, log_dir: str | Path, policy_out: str | Path, 
         runner.export_policy_to_jit(str(policy_out.parent), policy_out.name)
     else:
         export(runner.alg.get_policy(), policy_out)
+    drop_debug_records(policy_out)
     newest = latest_readable(log_dir)
     if newest is None:
         raise RuntimeError(f"no checkpoint in {log_dir} after training")
