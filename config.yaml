@@ -191,10 +191,12 @@ pushing:
     termination: -100.0
   reward_constants:               # the paper leaves these unnamed; rationale per line
     sigma_int: 0.3      # [m] intrinsic kernel width: ~ a robot body length of approach
-    # [m/rad] 0: the extrinsic term's G_b, G_g are planar positions, as DESIGN.md fixes. > 0
-    # reads them as planar poses, a yaw error of 1 rad counting as this many metres; the
-    # candidate for retraining (docs/modelling.md, "Rewards"); the shipped policies used 0.
-    extrinsic_yaw_length: 0.0
+    # [m/rad] > 0 reads the extrinsic term's G_b, G_g as planar poses, a yaw error of 1 rad
+    # counting as this many metres; 0 reads them as planar positions, as DESIGN.md fixes.
+    # 1.0 because under 0 the reward pays a pusher that never turns the object most, and
+    # Go1 teachers trained under 1.0 beat those trained under 0 (docs/modelling.md,
+    # "Rewards"). Go1's shipped policies used 1.0; ANYmal-C's and Spot's used 0.
+    extrinsic_yaw_length: 1.0
     d_e: 1.0            # [m] approach gate: shaping only once the robot is within reach
     delta: 0.05         # [m] progress clip per step: ~ 0.5 m/s at 10 Hz
     sigma_xy: 0.3       # [m] pose precision kernel: active well before C1

@@ -81,11 +81,12 @@ def test_replay_pays_what_the_environment_paid_and_a_variant_changes_only_its_te
     paid = (log.rewards * log.running).sum(0)
     as_configured = replay(log, config["pushing"])
     assert torch.allclose(as_configured["return"], paid, atol=1e-4)
-    posed = replay(log, variant_config(config, "extrinsic_yaw_length=1.0")["pushing"])
-    assert (posed["extrinsic"] < as_configured["extrinsic"]).all()  # the objects start off their goal yaw
-    for name in as_configured:
+    planar = replay(log, variant_config(config, "extrinsic_yaw_length=0")["pushing"])
+    posed = replay(log, variant_config(config, "extrinsic_yaw_length=1.5")["pushing"])
+    assert (posed["extrinsic"] < planar["extrinsic"]).all()  # the objects start off their goal yaw
+    for name in planar:
         if name not in ("extrinsic", "return"):
-            assert torch.equal(posed[name], as_configured[name]), name
+            assert torch.equal(posed[name], planar[name]), name
 
 
 def test_reward_ranking_counts_pairs_ordered_as_success_and_builds_validated_variants():

@@ -40,11 +40,11 @@ def test_scripted_pusher_brings_most_cuboids_to_the_goal(episodes):
     still_error, _ = episodes["still"]
     error, _ = episodes["scripted"]
     assert still_error.min() > 0.5  # goals are 1-2 m away: standing still leaves them there
-    assert (error < 0.15).float().mean() >= 0.5, error  # measured 14 of 16
+    assert (error < 0.15).float().mean() >= 0.5, error  # measured 15 of 16
 
 
 def test_pushing_to_the_goal_earns_more_reward_than_standing_still(episodes):
     _, still_return = episodes["still"]
     _, scripted_return = episodes["scripted"]
-    # measured 271 against -41
+    # measured 161 against -46 under config.yaml's pose reading (271 against -41 under the planar one)
     assert scripted_return.mean() > still_return.mean() + 100.0, (scripted_return.mean(), still_return.mean())

@@ -53,7 +53,7 @@ def test_reward_edit_of_a_robot_with_a_shipped_walker_keeps_it(workdir):
 def test_pushing_reward_edit_retrains_the_trained_policies_only(workdir):
     # anymal_c's pushing policies train (on its trained walker, BASE); go1's and spot's are
     # shipped, and no evaluation record holds the reward, so their evaluations stay.
-    changed = _after_edit(workdir, lambda c: c["pushing"]["reward_constants"].update(extrinsic_yaw_length=1.0))
+    changed = _after_edit(workdir, lambda c: c["pushing"]["reward_constants"].update(extrinsic_yaw_length=0.0))
     upstream = changed - _paper_only(changed)
     assert {"results/pushing/anymal_c/teacher/policy.pt", "results/pushing/anymal_c/student/policy.pt",
             "results/eval/anymal_c/student/id/cuboid/records.csv"} <= upstream

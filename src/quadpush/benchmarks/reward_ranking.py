@@ -2,7 +2,7 @@
 scored under config.yaml's reward and under variants of it.
 
     python -m quadpush.benchmarks.reward_ranking --robot go1 --family cuboid --episodes 128 \\
-        --gains 0.5 1 2 --variant extrinsic_yaw_length=1.0
+        --gains 0.5 1 2 --variant extrinsic_yaw_length=0
 
 The controllers are `reference_pushers`': standing still, the centre-line pusher and the
 steering pusher at each of `--gains`. Each is rolled out once (`reward_replay`) and its
