@@ -396,7 +396,6 @@ def test_pushing_same_seed_is_bit_identical_across_thread_counts():
     assert torch.equal(obs_a, obs_b) and torch.equal(rew_a, rew_b)
 
 
-
 def test_pushing_without_reward_config_pays_nothing_and_steps_the_same():
     """Evaluation jobs get no reward settings (rule_params.evaluation_params): the rollout,
     and so every record, must not depend on them."""

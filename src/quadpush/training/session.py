@@ -100,7 +100,8 @@ def finish(runner: OnPolicyRunner, log_dir: str | Path, policy_out: str | Path, 
            metrics_out: str | Path, export: Callable[[torch.nn.Module, Path], None] | None = None) -> None:
     """Export the deterministic policy (TorchScript, normalizer inside; `export(actor, path)`
     when given, else rsl-rl's own export) without the source paths of this machine, copy
-    the final checkpoint and write the per-iteration metrics CSV. Only the main process of a distributed run writes."""
+    the final checkpoint and write the per-iteration metrics CSV. Only the main process
+    of a distributed run writes."""
     if not current_rank().is_main:
         return
     policy_out = Path(policy_out)
