@@ -1,5 +1,5 @@
 """The benchmarks at tiny scale on the MuJoCo C backend: throughput breakdown, push stability,
-reference pushers, reward replay and ranking."""
+reference pushers, reward replay and ranking, kernel reproduction, update cost."""
 
 from __future__ import annotations
 
@@ -142,3 +142,26 @@ def test_kernel_reproduction_compares_world_by_world():
     assert 0 < result["max_error_difference"] < 1e-11
     with pytest.raises(ValueError, match="different commands"):
         compare_reports({**reference, "commands": reference["commands"][::-1]}, reference)
+
+
+def test_update_cost_times_each_setting_in_a_process_of_its_own_where_the_setting_wins(tmp_path):
+    import os
+    from argparse import ArgumentTypeError, Namespace
+
+    import yaml
+
+    from quadpush.benchmarks import update_cost
+    from quadpush.numerics import KERNEL_PINS
+
+    config = yaml.safe_load((REPO / "config.yaml").read_text())
+    config["walker"]["train"].update(num_envs=16, hidden_dims=[8])
+    (tmp_path / "config.yaml").write_text(yaml.safe_dump(config))
+    args = Namespace(config=str(tmp_path / "config.yaml"), threads=1, repeats=1)
+    pinned = update_cost.run_setting({}, args)
+    unpinned = update_cost.run_setting({"MKL_CBWR": "AUTO", "ONEDNN_MAX_CPU_ISA": "SSE41"}, args)
+    assert pinned["kernels"] == {name: os.environ.get(name, "") for name in KERNEL_PINS}  # as this process
+    assert (unpinned["kernels"]["MKL_CBWR"], unpinned["kernels"]["ONEDNN_MAX_CPU_ISA"]) == ("AUTO", "SSE41")
+    assert pinned["seconds"] > 0 and unpinned["seconds"] > 0
+    assert update_cost.parse_setting("MKL_CBWR=AUTO,A=b=c") == {"MKL_CBWR": "AUTO", "A": "b=c"}
+    with pytest.raises(ArgumentTypeError, match="NAME=VALUE"):
+        update_cost.parse_setting("MKL_CBWR")
