@@ -29,7 +29,7 @@ KERNEL_PINS = {
     # MKL, torch's BLAS on x86-64, in its reproducibility mode. Its AVX2 branch is for Intel
     # CPUs (on AMD it runs as AUTO, the CPU's own dispatch); COMPATIBLE (SSE2) runs alike
     # on both. It cost nothing measurable in a walker report (23.8-26.7 s against 23.9-24.0 s)
-    # but halves the speed of a walker PPO update (benchmarks/update_cost.py).
+    # but halved the speed of a walker PPO update on an AMD CPU (benchmarks/update_cost.py).
     "MKL_CBWR": "COMPATIBLE",
     "ONEDNN_MAX_CPU_ISA": "AVX2",  # oneDNN, torch's other kernel library
     "OPENBLAS_CORETYPE": "Haswell",  # OpenBLAS (numpy's BLAS): Haswell = AVX2 kernels

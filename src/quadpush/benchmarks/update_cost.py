@@ -9,7 +9,7 @@ steps on `num_envs * num_steps_per_env / num_mini_batches` samples, `num_learnin
 num_mini_batches` of them. Each setting runs in a fresh process, because the math
 libraries read their variables when they load: first under the pins of `quadpush.numerics`
 alone, then with each `--setting` (NAME=VALUE[,NAME=VALUE...]) in the environment, which
-wins over a pin. Prints seconds per update and the ratio to the pinned run. The update is
+wins over a pin. Prints seconds per update and the speed-up over the pinned run. The update is
 most of a CPU walker iteration, so this is what `MKL_CBWR=AUTO` buys CPU training, at the
 price of rounding that differs between CPUs (docs/benchmarks.md, "Kernel pins and training
 speed").
@@ -95,7 +95,7 @@ def main() -> None:
     print(f"walker PPO update, {train_cfg['num_envs']} worlds x {train_cfg['num_steps_per_env']} steps, "
           f"{train_cfg['num_learning_epochs']} epochs x {train_cfg['num_mini_batches']} mini-batches, "
           f"MLP {train_cfg['hidden_dims']}, {args.threads} threads, median of {args.repeats}\n")
-    print("| setting | kernels | s per update | vs pinned |")
+    print("| setting | kernels | s per update | speed-up over the pins |")
     print("| --- | --- | --- | --- |")
     pinned = None
     for setting in [{}, *args.setting]:
