@@ -4,15 +4,15 @@
     python -m quadpush.benchmarks.update_cost --setting MKL_CBWR=AUTO --setting MKL_CBWR=AVX2
 
 Times the network work of one walker PPO update as config.yaml's `walker.train` sizes it:
-actor and critic MLPs (rsl-rl-lib's `MLP`, `hidden_dims`, ELU) over 48 observations, Adam
-steps on `num_envs * num_steps_per_env / num_mini_batches` samples, `num_learning_epochs *
-num_mini_batches` of them. Each setting runs in a fresh process, because the math
-libraries read their variables when they load: first under the pins of `quadpush.numerics`
-alone, then with each `--setting` (NAME=VALUE[,NAME=VALUE...]) in the environment, which
-wins over a pin. Prints seconds per update and the speed-up over the pinned run. The update is
-most of a CPU walker iteration, so this is what `MKL_CBWR=AUTO` buys CPU training, at the
-price of rounding that differs between CPUs (docs/benchmarks.md, "Kernel pins and training
-speed").
+actor and critic MLPs (rsl-rl-lib's `MLP`, `hidden_dims`, ELU) over the walker's
+observation, Adam steps on `num_envs * num_steps_per_env / num_mini_batches` samples,
+`num_learning_epochs * num_mini_batches` of them. Each setting runs in a fresh process,
+because the math libraries read their variables when they load: first under the pins of
+`quadpush.numerics` alone, then with each `--setting` (NAME=VALUE[,NAME=VALUE...]) in the
+environment, which wins over a pin. Prints seconds per update and the speed-up over the
+pinned run. The update is most of a CPU walker iteration, so this is what `MKL_CBWR=AUTO`
+buys CPU training, at the price of rounding that differs between CPUs (docs/benchmarks.md,
+"Kernel pins and training speed").
 """
 
 from __future__ import annotations
@@ -25,24 +25,25 @@ import sys
 import time
 
 import torch
+from rsl_rl.modules import MLP
 
 from quadpush.config import load_config
+from quadpush.envs.locomotion_terms import WALKER_OBS_DIM
+from quadpush.numerics import KERNEL_PINS
 
-OBSERVATIONS, ACTIONS = 48, 12  # Go1's walker
+ACTIONS = 12  # joint targets, as LocomotionEnv.num_actions
 
 
 def time_update(train_cfg: dict, threads: int, repeats: int) -> float:
     """Median seconds of one update's network work, after one warm-up update."""
-    from rsl_rl.modules import MLP
-
     torch.set_num_threads(threads)
     torch.manual_seed(0)
-    actor = MLP(OBSERVATIONS, ACTIONS, train_cfg["hidden_dims"])
-    critic = MLP(OBSERVATIONS, 1, train_cfg["hidden_dims"])
+    actor = MLP(WALKER_OBS_DIM, ACTIONS, train_cfg["hidden_dims"])
+    critic = MLP(WALKER_OBS_DIM, 1, train_cfg["hidden_dims"])
     optimizer = torch.optim.Adam([*actor.parameters(), *critic.parameters()], lr=train_cfg["learning_rate"])
     batch = train_cfg["num_envs"] * train_cfg["num_steps_per_env"] // train_cfg["num_mini_batches"]
     steps = train_cfg["num_learning_epochs"] * train_cfg["num_mini_batches"]
-    obs = torch.randn(batch, OBSERVATIONS)
+    obs = torch.randn(batch, WALKER_OBS_DIM)
 
     def update() -> None:
         for _ in range(steps):
@@ -87,8 +88,6 @@ def main() -> None:
     args = parser.parse_args()
     train_cfg = load_config(args.config)["walker"]["train"]
     if args.child:
-        from quadpush.numerics import KERNEL_PINS
-
         kernels = {name: os.environ.get(name, "") for name in KERNEL_PINS}
         print(json.dumps({"kernels": kernels, "seconds": time_update(train_cfg, args.threads, args.repeats)}))
         return
@@ -97,13 +96,14 @@ def main() -> None:
           f"MLP {train_cfg['hidden_dims']}, {args.threads} threads, median of {args.repeats}\n")
     print("| setting | kernels | s per update | speed-up over the pins |")
     print("| --- | --- | --- | --- |")
-    pinned = None
+    pinned = None  # the first row's seconds: the pins alone
     for setting in [{}, *args.setting]:
         result = run_setting(setting, args)
-        pinned = pinned or result["seconds"]
+        if pinned is None:
+            pinned = result["seconds"]
         label = ",".join(f"{k}={v}" for k, v in setting.items()) or "pins only"
         kernels = " ".join(f"{k}={v}" for k, v in result["kernels"].items() if v)
-        print(f"| {label} | {kernels} | {result['seconds']:.2f} | {pinned / result['seconds']:.2f}x |")
+        print(f"| {label} | {kernels} | {result['seconds']:.2f} | {pinned / result['seconds']:.2f}x |", flush=True)
 
 
 if __name__ == "__main__":
