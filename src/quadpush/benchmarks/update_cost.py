@@ -28,17 +28,15 @@ import torch
 from rsl_rl.modules import MLP
 
 from quadpush.config import load_config
-from quadpush.envs.locomotion_terms import WALKER_OBS_DIM
+from quadpush.envs.locomotion_terms import WALKER_ACTION_DIM, WALKER_OBS_DIM
 from quadpush.numerics import KERNEL_PINS
-
-ACTIONS = 12  # joint targets, as LocomotionEnv.num_actions
 
 
 def time_update(train_cfg: dict, threads: int, repeats: int) -> float:
     """Median seconds of one update's network work, after one warm-up update."""
     torch.set_num_threads(threads)
     torch.manual_seed(0)
-    actor = MLP(WALKER_OBS_DIM, ACTIONS, train_cfg["hidden_dims"])
+    actor = MLP(WALKER_OBS_DIM, WALKER_ACTION_DIM, train_cfg["hidden_dims"])
     critic = MLP(WALKER_OBS_DIM, 1, train_cfg["hidden_dims"])
     optimizer = torch.optim.Adam([*actor.parameters(), *critic.parameters()], lr=train_cfg["learning_rate"])
     batch = train_cfg["num_envs"] * train_cfg["num_steps_per_env"] // train_cfg["num_mini_batches"]

@@ -32,7 +32,7 @@ class LocomotionEnv(VecEnv):
         self.backend, self.robot, self.cfg = backend, robot, cfg
         self.device = backend.device
         self.num_envs = backend.num_worlds
-        self.num_actions = 12
+        self.num_actions = terms.WALKER_ACTION_DIM
         self.dt = backend.timestep * backend.substeps
         self.max_episode_length = int(round(cfg["episode_s"] / self.dt))
         self.episode_length_buf = torch.zeros(self.num_envs, dtype=torch.long, device=self.device)

@@ -11,6 +11,7 @@ import torch
 from quadpush.envs.robot_state import RobotState
 
 WALKER_OBS_DIM = 48
+WALKER_ACTION_DIM = 12  # one joint-position target per leg joint
 
 
 def walker_observation(
