@@ -122,6 +122,7 @@ walker:
   force:                          # sustained horizontal force on the base: an object's resistance
     interval_s: [1.0, 3.0]
     max_per_kg: 2.5               # [N per kg of robot mass], per horizontal axis
+    bound: axis                   # axis: each axis within +-max_per_kg; magnitude: the planar force within max_per_kg
   termination:
     min_height_ratio: 0.5         # base below this share of standing height: fallen
     max_tilt: 1.0                 # [rad] base z axis from vertical: fallen

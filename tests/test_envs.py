@@ -6,6 +6,7 @@ what the simulator state holds after env.step(), not on the env's own bookkeepin
 
 from __future__ import annotations
 
+import copy
 import math
 
 import mujoco
@@ -155,6 +156,24 @@ def test_locomotion_same_seed_is_bit_identical_across_thread_counts():
         assert torch.equal(qpos_a, other[3])
     obs_d, *_ = _loco_rollout(threads=2, seed=1)
     assert not torch.equal(obs_a, obs_d)
+
+
+def test_locomotion_force_bound_magnitude_clips_per_axis_draws_onto_the_disc():
+    backend = _backend(build_scene("go1", visual=False), n=2, threads=1)
+    envs = {}
+    for bound in ("axis", "magnitude"):
+        cfg = copy.deepcopy(CFG["walker"])
+        cfg["force"]["bound"] = bound
+        envs[bound] = LocomotionEnv(backend, ROBOT, backend.models[0], cfg, seed=3)
+    per_axis, bounded = envs["axis"]._draw_force(4000), envs["magnitude"]._draw_force(4000)
+    peak = CFG["walker"]["force"]["max_per_kg"] * envs["axis"].robot_mass
+    outside = per_axis.norm(dim=1) > peak
+    assert 0.1 < outside.float().mean() < 0.3  # the box's corners beyond the disc: 1 - pi/4
+    assert per_axis.abs().max() <= peak and bounded.norm(dim=1).max() <= peak * (1 + 1e-6)
+    torch.testing.assert_close(bounded[~outside], per_axis[~outside], rtol=0.0, atol=0.0)
+    torch.testing.assert_close(bounded[outside].norm(dim=1), torch.full((int(outside.sum()),), peak))
+    cosine = torch.nn.functional.cosine_similarity(bounded[outside], per_axis[outside])
+    torch.testing.assert_close(cosine, torch.ones_like(cosine))
 
 
 # -- pushing -------------------------------------------------------------------------

@@ -220,10 +220,11 @@ properties:
       force:
         type: object
         additionalProperties: false
-        required: [interval_s, max_per_kg]
+        required: [interval_s, max_per_kg, bound]
         properties:
           interval_s: {$ref: "#/$defs/range"}
           max_per_kg: {type: number, minimum: 0}
+          bound: {enum: [axis, magnitude]}
       termination:
         type: object
         additionalProperties: false

@@ -97,10 +97,20 @@ class LocomotionEnv(VecEnv):
             self.push_timer[due] = self._interval(self.cfg["push"]["interval_s"], len(due))
         due = (self.force_timer <= 0).nonzero().flatten()
         if len(due):
-            peak = self.cfg["force"]["max_per_kg"] * self.robot_mass
-            self.force[due] = _uniform(-peak, peak, (len(due), 2), self.gen, self.device)
+            self.force[due] = self._draw_force(len(due))
             self.force_timer[due] = self._interval(self.cfg["force"]["interval_s"], len(due))
         self.backend.xfrc_applied[:, base, 0:2] = self.force.to(self.backend.xfrc_applied.dtype)
+
+    def _draw_force(self, n: int) -> torch.Tensor:
+        """Each axis uniform in +-peak; with `bound: magnitude` the draw is then scaled back
+        onto the disc of radius peak, as an object's resistance is bounded in magnitude,
+        not per axis. The same random numbers are drawn either way."""
+        peak = self.cfg["force"]["max_per_kg"] * self.robot_mass
+        force = _uniform(-peak, peak, (n, 2), self.gen, self.device)
+        if self.cfg["force"]["bound"] == "magnitude":
+            norm = force.norm(dim=1, keepdim=True)
+            force = force * torch.clamp(peak / norm.clamp_min(1e-9), max=1.0)
+        return force
 
     # -- VecEnv ---------------------------------------------------------------------
     def _observations(self, state: RobotState) -> TensorDict:
