@@ -108,6 +108,8 @@ class LocomotionEnv(VecEnv):
         peak = self.cfg["force"]["max_per_kg"] * self.robot_mass
         force = _uniform(-peak, peak, (n, 2), self.gen, self.device)
         if self.cfg["force"]["bound"] == "magnitude":
+            # Not torch.renorm: it divides by norm + 1e-7, which leaves clipped forces a hair
+            # short and changes the episodes that docs/walkers.md reports for this bound.
             norm = force.norm(dim=1, keepdim=True)
             force = force * torch.clamp(peak / norm.clamp_min(1e-9), max=1.0)
         return force
