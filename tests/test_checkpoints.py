@@ -15,6 +15,7 @@ from quadpush.cli import apply_overrides
 from quadpush.config import load_config
 from quadpush.training.checkpoints import CheckpointError, checkpoints, latest_readable, read_checkpoint
 from quadpush.training.ppo_config import runner_config
+from quadpush.training import session
 from quadpush.training.session import finish, run_training, threaded_updates
 from quadpush.training.walker import OBS_GROUPS, walker_env
 from snakemake_helpers import REPO
@@ -86,11 +87,34 @@ def test_time_budget_stops_at_a_chunk_boundary_and_resume_goes_on(tmp_path):
     env = walker_env("go1", walker, config["simulation"], 4, 1, seed=0, device="cpu")
     cfg = runner_config(walker["train"], OBS_GROUPS)
     runner = run_training(env, cfg, 10, tmp_path, "cpu", seed=0, time_budget_s=1e-6)
-    assert runner.current_learning_iteration == 1  # one chunk of save_interval iterations, then out of time
-    assert checkpoints(tmp_path)[0].name == "model_1.pt"
+    assert runner.current_learning_iteration == 0  # the first iteration alone, then out of time
+    assert checkpoints(tmp_path)[0].name == "model_0.pt"
     runner = run_training(env, cfg, 4, tmp_path, "cpu", seed=0, time_budget_s=3600.0)
     assert runner.current_learning_iteration == 3
     assert checkpoints(tmp_path)[0].name == "model_3.pt"
+
+
+def test_time_budget_is_not_priced_by_the_first_iteration(tmp_path, monkeypatch):
+    """A first iteration that pays a 100 s kernel compile must not stop a run whose later
+    iterations cost 1 s each: the chunks after it are priced at their own rate."""
+    clock = [0.0]
+
+    class ClockedRunner:
+        def __init__(self, *args, **kwargs):
+            self.current_learning_iteration = 0
+            self.alg = types.SimpleNamespace(update=lambda: {})
+
+        def learn(self, steps, init_at_random_ep_len=False):
+            compile_s = 100.0 if clock[0] == 0.0 else 0.0
+            clock[0] += compile_s + steps
+            self.current_learning_iteration += steps - 1
+
+    monkeypatch.setattr(session, "Runner", ClockedRunner)
+    monkeypatch.setattr(session.time, "perf_counter", lambda: clock[0])
+    runner = run_training(None, {"save_interval": 4}, 20, tmp_path, "cpu", seed=0, time_budget_s=110.0)
+    # The first iteration ends at 101 s and a chunk of 4 at 105 s; the next chunk would end
+    # at 109 s and runs; the one after would end at 113 s and does not.
+    assert runner.current_learning_iteration == 8 and clock[0] == 109.0
 
 
 def test_updates_run_on_their_own_thread_count():
