@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import logging
+
 import pytest
 
 from quadpush.cli import main
@@ -44,6 +46,30 @@ def test_rerunning_a_command_keeps_the_earlier_runs_log(tmp_path):
     assert "trained 2 iterations" in log
     assert "all 2 iterations already done" in log
     assert log.count("command:") == 2
+
+
+def test_resuming_under_another_reward_is_refused_and_the_workflow_restarts(tmp_path, capsys, caplog):
+    """The command line stops, naming the change; the workflow's rerun sets the run aside."""
+    teacher = ["--config", str(REPO / "config.yaml"), *_sets(TINY), "train-policy", "go1", "teacher",
+               "--walker", str(WALKER), "--out", str(tmp_path)]
+    main(teacher)
+    with pytest.raises(SystemExit):
+        main([*_sets(["pushing.reward_constants.extrinsic_yaw_length=0.0"]), *teacher])
+    assert "extrinsic_yaw_length: 1.0 -> 0.0" in capsys.readouterr().err
+    assert (tmp_path / "train/model_1.pt").exists()
+
+    from quadpush.cli import apply_overrides
+    from quadpush.config import load_config
+    from quadpush.rule_params import pushing_params
+    from quadpush.training.pushing import train_policy
+
+    config = apply_overrides(load_config(REPO / "config.yaml"),
+                             TINY + ["pushing.reward_constants.extrinsic_yaw_length=0.0"])
+    caplog.clear()
+    with caplog.at_level(logging.INFO, logger="quadpush"):
+        train_policy("go1", "teacher", WALKER, pushing_params(config, "go1"), tmp_path, restart_on_reward_change=True)
+    assert (tmp_path / "train.old-1/model_1.pt").exists() and (tmp_path / "train/model_1.pt").exists()
+    assert "training afresh" in caplog.text and "resuming from" not in caplog.text
 
 
 def test_common_options_go_before_or_after_the_command_and_sets_add_up():

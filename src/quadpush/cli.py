@@ -134,8 +134,14 @@ def main(argv: list[str] | None = None) -> None:
         elif args.command == "train-policy":
             from quadpush.training.pushing import train_policy
 
-            train_policy(args.robot, args.policy, args.walker, rule_params.pushing_params(config, args.robot), args.out,
-                         teacher_checkpoint=args.teacher_checkpoint, threads=args.threads, time_budget_s=budget_s)
+            from quadpush.training.reward_record import RewardChangedError
+
+            try:
+                train_policy(args.robot, args.policy, args.walker, rule_params.pushing_params(config, args.robot),
+                             args.out, teacher_checkpoint=args.teacher_checkpoint, threads=args.threads,
+                             time_budget_s=budget_s)
+            except RewardChangedError as exc:
+                parser.exit(2, f"quadpush: {exc}\n")
         else:
             from quadpush.evaluation.walker_report import tracking_report, write_report
 

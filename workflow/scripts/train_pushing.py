@@ -10,4 +10,5 @@ with job_logging(snakemake.log[0]):
         out_dir=snakemake.output[0].rsplit("/", 1)[0],
         teacher_checkpoint=snakemake.input.teacher[0] if snakemake.input.teacher else None,
         threads=snakemake.threads,
+        restart_on_reward_change=True,
     )

@@ -18,6 +18,7 @@ from quadpush.sim.object_params import batch_from_variants
 from quadpush.training.distributed import current_rank
 from quadpush.training.ppo_config import runner_config
 from quadpush.training.roa import export_student, export_teacher
+from quadpush.training.reward_record import RewardChangedError, check_reward, reward_of, set_aside
 from quadpush.training.session import finish, run_training, torch_threads
 
 log = logging.getLogger(__name__)
@@ -69,10 +70,13 @@ def roa_runner_config(pushing_cfg: dict, student_only: bool) -> dict:
 
 def train_policy(robot: str, policy: str, walker_path: str | Path, cfg: dict, out_dir: str | Path,
                  teacher_checkpoint: str | Path | None = None, threads: int = 1,
-                 time_budget_s: float | None = None) -> None:
+                 time_budget_s: float | None = None, restart_on_reward_change: bool = False) -> None:
     """`policy` "teacher": ROA training; "student": adaptation from `teacher_checkpoint`.
     Writes policy.pt (TorchScript), checkpoint.pt and metrics.csv into `out_dir`; with
-    `time_budget_s` training may stop early (see `run_training`)."""
+    `time_budget_s` training may stop early (see `run_training`). A run in `out_dir` that
+    trained under another reward raises `RewardChangedError`, or with
+    `restart_on_reward_change` (the workflow, rerun because config.yaml's reward changed)
+    is set aside and training starts afresh."""
     sim = cfg["simulation"]
     torch_threads(sim["backend"], threads)
     pushing = cfg["pushing"]
@@ -84,6 +88,8 @@ def train_policy(robot: str, policy: str, walker_path: str | Path, cfg: dict, ou
     log.info("%s %s: %d envs on %s, %d iterations", robot, policy, env.num_envs, sim["backend"], iterations)
     out_dir = Path(out_dir)
     log_dir = out_dir / "train"
+    if rank.is_main:
+        _check_reward(log_dir, reward_of(pushing), restart_on_reward_change)
     runner = run_training(env, roa_runner_config(pushing, student_only=policy == "student"), iterations, log_dir,
                           str(env.device), seed=seeded["simulation"]["seed"], init_from=teacher_checkpoint,
                           time_budget_s=time_budget_s, update_threads=threads)
@@ -91,3 +97,13 @@ def train_policy(robot: str, policy: str, walker_path: str | Path, cfg: dict, ou
         runner.save(str(log_dir / "model_0.pt"))  # the student is the teacher run's own student encoder
     export = export_teacher if policy == "teacher" else export_student
     finish(runner, log_dir, out_dir / "policy.pt", out_dir / "checkpoint.pt", out_dir / "metrics.csv", export=export)
+
+
+def _check_reward(log_dir: Path, reward: dict, restart: bool) -> None:
+    try:
+        check_reward(log_dir, reward)
+    except RewardChangedError:
+        if not restart:
+            raise
+        log.warning("%s trained under another reward: kept as %s, training afresh", log_dir, set_aside(log_dir))
+        check_reward(log_dir, reward)

@@ -1,0 +1,58 @@
+"""A pushing run's reward, kept beside its checkpoints so that a resume cannot change it unseen.
+
+Spot's teacher resumed on 2026-12-20 under config.yaml's new reading of the extrinsic term
+(`extrinsic_yaw_length` 1.0 where its first 200 iterations had 0), and nothing said so; the
+switch showed only in metrics.csv afterwards (docs/training_log.md, "Eleventh step").
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+from pathlib import Path
+
+log = logging.getLogger(__name__)
+
+RECORD = "reward.json"
+
+
+class RewardChangedError(ValueError):
+    """A resumed run's configured reward differs from the one its checkpoints trained under."""
+
+
+def reward_of(pushing_cfg: dict) -> dict:
+    """What defines a pushing run's reward: Table II's weights and the constants of its terms."""
+    return {"reward_weights": pushing_cfg["reward_weights"], "reward_constants": pushing_cfg["reward_constants"]}
+
+
+def check_reward(log_dir: str | Path, reward: dict) -> None:
+    """Raise if `log_dir` holds a run recorded under another reward; record `reward` otherwise.
+
+    A run whose checkpoints came without a record (copied in, or from before records were
+    kept) is resumed with a warning, and the record written names today's reward."""
+    path = Path(log_dir) / RECORD
+    if path.exists():
+        recorded = json.loads(path.read_text())
+        changed = sorted(f"{section}.{name}: {recorded[section].get(name)} -> {reward[section].get(name)}"
+                         for section in reward for name in set(recorded.get(section, {})) | set(reward[section])
+                         if recorded.get(section, {}).get(name) != reward[section].get(name))
+        if changed:
+            raise RewardChangedError(
+                f"{path.parent} trained under another reward ({'; '.join(changed)}): set it back with "
+                f"--set pushing.<section>.<name>=<recorded value>, or remove {path.parent} (or train into "
+                "another --out) to start afresh")
+        return
+    if any(Path(log_dir).glob("model_*.pt")):
+        log.warning("%s has checkpoints but no %s: the reward they trained under is not checked", log_dir, RECORD)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(reward, indent=1, sort_keys=True) + "\n")
+
+
+def set_aside(log_dir: str | Path) -> Path:
+    """Rename a run's folder out of the way (`<dir>.old-<n>`) so that training starts afresh."""
+    log_dir = Path(log_dir)
+    n = 1
+    while (aside := log_dir.with_name(f"{log_dir.name}.old-{n}")).exists():
+        n += 1
+    log_dir.rename(aside)
+    return aside
