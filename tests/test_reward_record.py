@@ -7,7 +7,9 @@ import logging
 import pytest
 
 from quadpush.config import load_config
-from quadpush.training.reward_record import RECORD, RewardChangedError, check_reward, reward_of, set_aside
+from quadpush.cli import main
+from quadpush.training.reward_record import (RECORD, RewardChangedError, check_reward, guard_reward, reward_of,
+                                            set_aside, walker_reward_of)
 from snakemake_helpers import REPO
 
 
@@ -45,3 +47,26 @@ def test_a_run_set_aside_keeps_its_files_and_frees_the_folder(tmp_path):
     assert set_aside(run) == tmp_path / "train.old-1" and (tmp_path / "train.old-1" / RECORD).exists()
     check_reward(run, _reward(1.0))
     assert set_aside(run) == tmp_path / "train.old-2" and not run.exists()
+
+
+def test_guard_refuses_or_with_restart_sets_the_run_aside(tmp_path):
+    run = tmp_path / "train"
+    guard_reward(run, _reward(0.0), restart=False)
+    with pytest.raises(RewardChangedError):
+        guard_reward(run, _reward(1.0), restart=False)
+    guard_reward(run, _reward(1.0), restart=True)
+    assert (tmp_path / "train.old-1" / RECORD).exists()
+    assert (run / RECORD).exists()
+    guard_reward(run, _reward(1.0), restart=False)
+
+
+def test_a_walker_resume_under_other_reward_weights_is_refused(tmp_path, capsys):
+    small = ["walker.train.num_envs=4", "walker.train.num_steps_per_env=4", "walker.train.iterations=1",
+             "walker.train.hidden_dims=[16]"]
+    command = ["--config", str(REPO / "config.yaml"), *[a for s in small for a in ("--set", s)],
+               "train-walker", "go1", "--out", str(tmp_path)]
+    main(command)
+    with pytest.raises(SystemExit):
+        main(["--set", "walker.rewards.torques=-1.0", *command])
+    assert "rewards.torques: -0.02 -> -1.0" in capsys.readouterr().err
+    assert walker_reward_of({"rewards": {"torques": -1.0}}) == {"rewards": {"torques": -1.0}}

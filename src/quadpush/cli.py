@@ -29,6 +29,7 @@ from quadpush import rule_params
 from quadpush.config import ConfigError, load_config, validate_config
 from quadpush.logs import job_logging
 from quadpush.robots.registry import ROBOTS
+from quadpush.training.reward_record import RewardChangedError
 
 
 def apply_overrides(config: dict, overrides: list[str]) -> dict:
@@ -126,28 +127,30 @@ def main(argv: list[str] | None = None) -> None:
     args.out.mkdir(parents=True, exist_ok=True)
     with job_logging(args.out / f"{args.command}.log", append=True):
         logging.getLogger("quadpush").info("command: %s", " ".join(sys.argv))
-        if args.command == "train-walker":
-            from quadpush.training.walker import train_walker
+        try:
+            _run(args, config, sim, budget_s)
+        except RewardChangedError as exc:
+            parser.exit(2, f"quadpush: {exc}\n")
 
-            train_walker(args.robot, rule_params.walker_params(config, args.robot), sim, args.out,
-                         threads=args.threads, device=sim["device"], time_budget_s=budget_s)
-        elif args.command == "train-policy":
-            from quadpush.training.pushing import train_policy
 
-            from quadpush.training.reward_record import RewardChangedError
+def _run(args: argparse.Namespace, config: dict, sim: dict, budget_s: float | None) -> None:
+    """The training and report commands."""
+    if args.command == "train-walker":
+        from quadpush.training.walker import train_walker
 
-            try:
-                train_policy(args.robot, args.policy, args.walker, rule_params.pushing_params(config, args.robot),
-                             args.out, teacher_checkpoint=args.teacher_checkpoint, threads=args.threads,
-                             time_budget_s=budget_s)
-            except RewardChangedError as exc:
-                parser.exit(2, f"quadpush: {exc}\n")
-        else:
-            from quadpush.evaluation.walker_report import tracking_report, write_report
+        train_walker(args.robot, rule_params.walker_params(config, args.robot), sim, args.out,
+                     threads=args.threads, device=sim["device"], time_budget_s=budget_s)
+    elif args.command == "train-policy":
+        from quadpush.training.pushing import train_policy
 
-            result = tracking_report(args.robot, args.policy, rule_params.walker_params(config, args.robot), sim,
-                                     config["walker"]["report"], threads=args.threads, device=sim["device"])
-            write_report(result, args.out / "report.json", args.out / "report.png")
+        train_policy(args.robot, args.policy, args.walker, rule_params.pushing_params(config, args.robot), args.out,
+                     teacher_checkpoint=args.teacher_checkpoint, threads=args.threads, time_budget_s=budget_s)
+    else:
+        from quadpush.evaluation.walker_report import tracking_report, write_report
+
+        result = tracking_report(args.robot, args.policy, rule_params.walker_params(config, args.robot), sim,
+                                 config["walker"]["report"], threads=args.threads, device=sim["device"])
+        write_report(result, args.out / "report.json", args.out / "report.png")
 
 
 def _verify(archive: Path) -> int:

@@ -9,4 +9,5 @@ with job_logging(snakemake.log[0]):
         out_dir=snakemake.output.policy.rsplit("/", 1)[0],
         threads=snakemake.threads,
         device=snakemake.params.simulation["device"],
+        restart_on_reward_change=True,
     )

@@ -18,7 +18,7 @@ from quadpush.sim.object_params import batch_from_variants
 from quadpush.training.distributed import current_rank
 from quadpush.training.ppo_config import runner_config
 from quadpush.training.roa import export_student, export_teacher
-from quadpush.training.reward_record import RewardChangedError, check_reward, reward_of, set_aside
+from quadpush.training.reward_record import guard_reward, reward_of
 from quadpush.training.session import finish, run_training, torch_threads
 
 log = logging.getLogger(__name__)
@@ -89,7 +89,7 @@ def train_policy(robot: str, policy: str, walker_path: str | Path, cfg: dict, ou
     out_dir = Path(out_dir)
     log_dir = out_dir / "train"
     if rank.is_main:
-        _check_reward(log_dir, reward_of(pushing), restart_on_reward_change)
+        guard_reward(log_dir, reward_of(pushing), restart_on_reward_change)
     runner = run_training(env, roa_runner_config(pushing, student_only=policy == "student"), iterations, log_dir,
                           str(env.device), seed=seeded["simulation"]["seed"], init_from=teacher_checkpoint,
                           time_budget_s=time_budget_s, update_threads=threads)
@@ -97,13 +97,3 @@ def train_policy(robot: str, policy: str, walker_path: str | Path, cfg: dict, ou
         runner.save(str(log_dir / "model_0.pt"))  # the student is the teacher run's own student encoder
     export = export_teacher if policy == "teacher" else export_student
     finish(runner, log_dir, out_dir / "policy.pt", out_dir / "checkpoint.pt", out_dir / "metrics.csv", export=export)
-
-
-def _check_reward(log_dir: Path, reward: dict, restart: bool) -> None:
-    try:
-        check_reward(log_dir, reward)
-    except RewardChangedError:
-        if not restart:
-            raise
-        log.warning("%s trained under another reward: kept as %s, training afresh", log_dir, set_aside(log_dir))
-        check_reward(log_dir, reward)

@@ -1,4 +1,4 @@
-"""A pushing run's reward, kept beside its checkpoints so that a resume cannot change it unseen.
+"""A training run's reward, kept beside its checkpoints so that a resume cannot change it unseen.
 
 Spot's teacher resumed on 2026-12-20 under config.yaml's new reading of the extrinsic term
 (`extrinsic_yaw_length` 1.0 where its first 200 iterations had 0), and nothing said so; the
@@ -23,6 +23,11 @@ class RewardChangedError(ValueError):
 def reward_of(pushing_cfg: dict) -> dict:
     """What defines a pushing run's reward: Table II's weights and the constants of its terms."""
     return {"reward_weights": pushing_cfg["reward_weights"], "reward_constants": pushing_cfg["reward_constants"]}
+
+
+def walker_reward_of(walker_cfg: dict) -> dict:
+    """What defines a walker run's reward: its term weights, the robot's overrides merged in."""
+    return {"rewards": walker_cfg["rewards"]}
 
 
 def check_reward(log_dir: str | Path, reward: dict) -> None:
@@ -56,3 +61,14 @@ def set_aside(log_dir: str | Path) -> Path:
         n += 1
     log_dir.rename(aside)
     return aside
+
+
+def guard_reward(log_dir: str | Path, reward: dict, restart: bool) -> None:
+    """`check_reward`; with `restart` a run under another reward is set aside instead of refused."""
+    try:
+        check_reward(log_dir, reward)
+    except RewardChangedError:
+        if not restart:
+            raise
+        log.warning("%s trained under another reward: kept as %s, training afresh", log_dir, set_aside(log_dir))
+        check_reward(log_dir, reward)
