@@ -196,7 +196,8 @@ pushing:
     # counting as this many metres; 0 reads them as planar positions, as DESIGN.md fixes.
     # 1.0 because under 0 the reward pays a pusher that never turns the object most, and
     # Go1 teachers trained under 1.0 beat those trained under 0 (docs/modelling.md,
-    # "Rewards"). Go1's shipped policies used 1.0; ANYmal-C's and Spot's used 0.
+    # "Rewards"). Go1's shipped policies used 1.0, ANYmal-C's 0; Spot's teacher 0 for its first
+    # 200 iterations and 1.0 after (not intended; docs/training_log.md), its student 1.0.
     extrinsic_yaw_length: 1.0
     d_e: 1.0            # [m] approach gate: shaping only once the robot is within reach
     delta: 0.05         # [m] progress clip per step: ~ 0.5 m/s at 10 Hz
