@@ -55,7 +55,7 @@ def test_resuming_under_another_reward_is_refused_and_the_workflow_restarts(tmp_
     main(teacher)
     with pytest.raises(SystemExit):
         main([*_sets(["pushing.reward_constants.extrinsic_yaw_length=0.0"]), *teacher])
-    assert "extrinsic_yaw_length: 1.0 -> 0.0" in capsys.readouterr().err
+    assert "pushing.reward_constants.extrinsic_yaw_length: 1.0 -> 0.0" in capsys.readouterr().err
     assert (tmp_path / "train/model_1.pt").exists()
 
     from quadpush.cli import apply_overrides

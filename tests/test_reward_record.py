@@ -28,7 +28,7 @@ def test_a_fresh_run_records_its_reward_and_a_resume_under_it_passes(tmp_path):
 
 def test_a_resume_under_another_reward_is_refused_and_names_the_change(tmp_path):
     check_reward(tmp_path, _reward(0.0))
-    with pytest.raises(RewardChangedError, match=r"reward_constants\.extrinsic_yaw_length: 0\.0 -> 1\.0"):
+    with pytest.raises(RewardChangedError, match=r"pushing\.reward_constants\.extrinsic_yaw_length: 0\.0 -> 1\.0"):
         check_reward(tmp_path, _reward(1.0))
 
 
@@ -68,5 +68,5 @@ def test_a_walker_resume_under_other_reward_weights_is_refused(tmp_path, capsys)
     main(command)
     with pytest.raises(SystemExit):
         main(["--set", "walker.rewards.torques=-1.0", *command])
-    assert "rewards.torques: -0.02 -> -1.0" in capsys.readouterr().err
-    assert walker_reward_of({"rewards": {"torques": -1.0}}) == {"rewards": {"torques": -1.0}}
+    assert "walker.rewards.torques: -0.02 -> -1.0" in capsys.readouterr().err
+    assert walker_reward_of({"rewards": {"torques": -1.0}}) == {"walker.rewards.torques": -1.0}

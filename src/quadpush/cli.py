@@ -125,12 +125,12 @@ def main(argv: list[str] | None = None) -> None:
     sim = config["simulation"]
     budget_s = None if args.max_minutes is None else 60.0 * args.max_minutes
     args.out.mkdir(parents=True, exist_ok=True)
-    with job_logging(args.out / f"{args.command}.log", append=True):
-        logging.getLogger("quadpush").info("command: %s", " ".join(sys.argv))
-        try:
+    try:
+        with job_logging(args.out / f"{args.command}.log", append=True):
+            logging.getLogger("quadpush").info("command: %s", " ".join(sys.argv))
             _run(args, config, sim, budget_s)
-        except RewardChangedError as exc:
-            parser.exit(2, f"quadpush: {exc}\n")
+    except RewardChangedError as exc:  # the job log has it; the terminal gets one line
+        parser.exit(2, f"quadpush: {exc}\n")
 
 
 def _run(args: argparse.Namespace, config: dict, sim: dict, budget_s: float | None) -> None:

@@ -21,13 +21,20 @@ class RewardChangedError(ValueError):
 
 
 def reward_of(pushing_cfg: dict) -> dict:
-    """What defines a pushing run's reward: Table II's weights and the constants of its terms."""
-    return {"reward_weights": pushing_cfg["reward_weights"], "reward_constants": pushing_cfg["reward_constants"]}
+    """What defines a pushing run's reward, by config path: Table II's weights and the
+    constants of its terms."""
+    return {**_by_path("pushing.reward_weights", pushing_cfg["reward_weights"]),
+            **_by_path("pushing.reward_constants", pushing_cfg["reward_constants"])}
 
 
 def walker_reward_of(walker_cfg: dict) -> dict:
-    """What defines a walker run's reward: its term weights, the robot's overrides merged in."""
-    return {"rewards": walker_cfg["rewards"]}
+    """What defines a walker run's reward, by config path: its term weights, the robot's
+    overrides (`walker.robot_rewards`) merged in."""
+    return _by_path("walker.rewards", walker_cfg["rewards"])
+
+
+def _by_path(section: str, values: dict) -> dict:
+    return {f"{section}.{name}": value for name, value in values.items()}
 
 
 def check_reward(log_dir: str | Path, reward: dict) -> None:
@@ -38,14 +45,13 @@ def check_reward(log_dir: str | Path, reward: dict) -> None:
     path = Path(log_dir) / RECORD
     if path.exists():
         recorded = json.loads(path.read_text())
-        changed = sorted(f"{section}.{name}: {recorded[section].get(name)} -> {reward[section].get(name)}"
-                         for section in reward for name in set(recorded.get(section, {})) | set(reward[section])
-                         if recorded.get(section, {}).get(name) != reward[section].get(name))
+        changed = [f"{key}: {recorded.get(key)} -> {reward.get(key)}"
+                   for key in sorted(set(recorded) | set(reward)) if recorded.get(key) != reward.get(key)]
         if changed:
             raise RewardChangedError(
                 f"{path.parent} trained under another reward ({'; '.join(changed)}): set it back with "
-                f"--set pushing.<section>.<name>=<recorded value>, or remove {path.parent} (or train into "
-                "another --out) to start afresh")
+                f"--set <key>=<recorded value>, or remove {path.parent} (or train into another --out) "
+                "to start afresh")
         return
     if any(Path(log_dir).glob("model_*.pt")):
         log.warning("%s has checkpoints but no %s: the reward they trained under is not checked", log_dir, RECORD)
