@@ -1,4 +1,9 @@
-"""One rank of tests/test_distributed.py, launched by torchrun: a walker update over gloo."""
+"""One rank of tests/test_distributed.py, launched by torchrun: a walker update over gloo.
+
+    distributed_worker.py OUT            a log folder per rank (who checkpoints?)
+    distributed_worker.py OUT shared     one OUT/train for all, behind the reward guard (as a
+                                         real launch): a run under another reward is set aside
+"""
 
 import sys
 from pathlib import Path
@@ -9,6 +14,7 @@ from quadpush.cli import apply_overrides
 from quadpush.config import load_config
 from quadpush.training.distributed import current_rank
 from quadpush.training.ppo_config import runner_config
+from quadpush.training.reward_record import guard_reward, walker_reward_of
 from quadpush.training.session import run_training
 from quadpush.training.walker import OBS_GROUPS, walker_env
 
@@ -21,8 +27,13 @@ config = apply_overrides(load_config(REPO / "config.yaml"), [
 walker, rank = config["walker"], current_rank()
 env = walker_env("go1", walker, config["simulation"], rank.share(walker["train"]["num_envs"]), 1,
                  rank.seed(0), "cpu")
-# A log folder per rank (a real launch shares one), so that the test sees who checkpointed.
-runner = run_training(env, runner_config(walker["train"], OBS_GROUPS), 2, out / f"log{rank.rank}", "cpu",
-                      seed=rank.seed(0))
+if sys.argv[2:] == ["shared"]:
+    log_dir = out / "train"
+    guard = lambda: guard_reward(log_dir, walker_reward_of(walker), restart=True)  # noqa: E731
+else:  # a log folder per rank, so that the test sees who checkpointed
+    log_dir, guard = out / f"log{rank.rank}", None
+runner = run_training(env, runner_config(walker["train"], OBS_GROUPS), 2, log_dir, "cpu",
+                      seed=rank.seed(0), prepare_log_dir=guard)
 torch.save({"actor": runner.alg.actor.state_dict(), "num_envs": env.num_envs,
-            "first_obs": env.get_observations()["policy"][0].clone()}, out / f"rank{rank.rank}.pt")
+            "first_obs": env.get_observations()["policy"][0].clone(),
+            "last_iteration": runner.current_learning_iteration}, out / f"rank{rank.rank}.pt")

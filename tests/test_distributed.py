@@ -1,7 +1,8 @@
 """Distributed training (torchrun, gloo on the CPU): the same samples per iteration as one
 process, distinct worlds per rank, identical parameters on every rank after the updates,
-and only rank 0 checkpointing."""
+and only rank 0 checkpointing; the reward guard runs before any rank resumes."""
 
+import json
 import shutil
 import socket
 import subprocess
@@ -19,16 +20,40 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
-def test_two_ranks_train_in_lockstep(tmp_path):
-    torchrun = shutil.which("torchrun", path=str(Path(sys.executable).parent))
-    cmd = [torchrun, "--nproc_per_node", "2", "--master_addr", "127.0.0.1", "--master_port", str(_free_port()),
-           str(WORKER), str(tmp_path)]
+def _run(cmd: list[str]) -> None:
     result = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
-    ranks = [torch.load(tmp_path / f"rank{r}.pt") for r in (0, 1)]
+
+
+def _two_ranks(*args: str) -> list[dict]:
+    torchrun = shutil.which("torchrun", path=str(Path(sys.executable).parent))
+    _run([torchrun, "--nproc_per_node", "2", "--master_addr", "127.0.0.1", "--master_port", str(_free_port()),
+          str(WORKER), *args])
+    return [torch.load(Path(args[0]) / f"rank{r}.pt") for r in (0, 1)]
+
+
+def test_two_ranks_train_in_lockstep(tmp_path):
+    ranks = _two_ranks(str(tmp_path))
     assert [r["num_envs"] for r in ranks] == [4, 4]  # 8 worlds per iteration in total, as one process
     assert not torch.equal(ranks[0]["first_obs"], ranks[1]["first_obs"])  # each rank its own worlds
     for name, value in ranks[0]["actor"].items():
         assert torch.equal(value, ranks[1]["actor"][name]), name
     assert sorted(p.name for p in (tmp_path / "log0").glob("model_*.pt")) == ["model_0.pt", "model_1.pt"]
     assert not list((tmp_path / "log1").glob("model_*.pt"))  # rank 1 never checkpoints
+
+
+def test_a_run_under_another_reward_is_set_aside_before_any_rank_resumes(tmp_path):
+    _run([sys.executable, str(WORKER), str(tmp_path), "shared"])  # one process: iterations 0-1 done
+    record = tmp_path / "train" / "reward.json"
+    reward = json.loads(record.read_text())
+    reward["walker.rewards.track_lin_vel"] += 1.0
+    record.write_text(json.dumps(reward))
+
+    ranks = _two_ranks(str(tmp_path), "shared")
+    # Had rank 1 read the old run's newest checkpoint before rank 0 set it aside, it would
+    # have found both iterations done while rank 0 trained afresh, and the launch would hang.
+    assert [r["last_iteration"] for r in ranks] == [1, 1]
+    for name, value in ranks[0]["actor"].items():
+        assert torch.equal(value, ranks[1]["actor"][name]), name
+    assert json.loads((tmp_path / "train.old-1" / "reward.json").read_text()) == reward
+    assert sorted(p.name for p in (tmp_path / "train").glob("model_*.pt")) == ["model_0.pt", "model_1.pt"]

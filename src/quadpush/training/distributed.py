@@ -12,6 +12,7 @@ alone logs, checkpoints and exports. On CUDA rsl-rl sets up NCCL itself; on the 
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import torch
@@ -60,3 +61,26 @@ class Runner(OnPolicyRunner):
                                  "world_size": rank.world_size}
         if not torch.distributed.is_initialized():
             torch.distributed.init_process_group(backend="gloo", rank=rank.rank, world_size=rank.world_size)
+
+
+def broadcast_from_main(flag: bool) -> bool:
+    """Rank 0's `flag`, on every rank of a distributed run (the flag itself otherwise)."""
+    value = torch.tensor([flag], dtype=torch.int32)
+    if torch.distributed.is_available() and torch.distributed.is_initialized():
+        if torch.distributed.get_backend() == "nccl":
+            value = value.cuda()
+        torch.distributed.broadcast(value, src=0)
+    return bool(value.item())
+
+
+def on_main_first(step: Callable[[], None]) -> None:
+    """Run `step` on rank 0 while the other ranks wait for it; if it raises, every rank stops
+    (rank 0 with its error), so that no rank is left waiting in a collective."""
+    error = None
+    if current_rank().is_main:
+        try:
+            step()
+        except Exception as raised:  # re-raised below, once the other ranks know
+            error = raised
+    if broadcast_from_main(error is not None):
+        raise error or RuntimeError("rank 0 stopped before training; its log says why")

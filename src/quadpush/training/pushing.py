@@ -88,11 +88,10 @@ def train_policy(robot: str, policy: str, walker_path: str | Path, cfg: dict, ou
     log.info("%s %s: %d envs on %s, %d iterations", robot, policy, env.num_envs, sim["backend"], iterations)
     out_dir = Path(out_dir)
     log_dir = out_dir / "train"
-    if rank.is_main:
-        guard_reward(log_dir, reward_of(pushing), restart_on_reward_change)
     runner = run_training(env, roa_runner_config(pushing, student_only=policy == "student"), iterations, log_dir,
                           str(env.device), seed=seeded["simulation"]["seed"], init_from=teacher_checkpoint,
-                          time_budget_s=time_budget_s, update_threads=threads)
+                          time_budget_s=time_budget_s, update_threads=threads,
+                          prepare_log_dir=lambda: guard_reward(log_dir, reward_of(pushing), restart_on_reward_change))
     if iterations == 0 and not any(log_dir.glob("model_*.pt")):
         runner.save(str(log_dir / "model_0.pt"))  # the student is the teacher run's own student encoder
     export = export_teacher if policy == "teacher" else export_student

@@ -12,7 +12,7 @@ import torch
 from rsl_rl.env import VecEnv
 from rsl_rl.runners import OnPolicyRunner
 
-from quadpush.training.distributed import Runner, current_rank
+from quadpush.training.distributed import Runner, broadcast_from_main, current_rank, on_main_first
 
 from quadpush.training.checkpoints import latest_readable, read_checkpoint
 from quadpush.training.metrics import write_metrics_csv
@@ -23,7 +23,7 @@ log = logging.getLogger(__name__)
 
 def run_training(env: VecEnv, train_cfg: dict, iterations: int, log_dir: str | Path, device: str, *,
                  seed: int, init_from: str | Path | None = None, time_budget_s: float | None = None,
-                 update_threads: int = 1) -> OnPolicyRunner:
+                 update_threads: int = 1, prepare_log_dir: Callable[[], None] | None = None) -> OnPolicyRunner:
     """Train for `iterations` in total, resuming from the newest readable checkpoint in `log_dir`.
 
     rsl-rl seeds nothing: the networks' initial weights, the action noise, the episode
@@ -40,11 +40,18 @@ def run_training(env: VecEnv, train_cfg: dict, iterations: int, log_dir: str | P
     process's first iteration runs as a chunk of its own and prices nothing: on a GPU it
     pays the kernel compile (196 s of the 240 s that ANYmal-C's first 50 walker iterations
     took on an H200, where priced with the rest it stopped a 468 s budget after 50).
+
+    `prepare_log_dir` (the reward guard) runs on the main process once the processes of a
+    distributed run are connected and before any of them looks for a checkpoint: the guard
+    may set `log_dir` aside, and a rank that had already read its newest checkpoint would
+    resume where rank 0 starts afresh.
     """
     log_dir = Path(log_dir)
     log_dir.mkdir(parents=True, exist_ok=True)
     torch.manual_seed(seed)
     runner = Runner(env, train_cfg, log_dir=str(log_dir), device=device)
+    if prepare_log_dir is not None:
+        on_main_first(prepare_log_dir)
     start = 0
     resume = latest_readable(log_dir)
     if resume is None and init_from is not None:
@@ -90,12 +97,7 @@ def run_training(env: VecEnv, train_cfg: dict, iterations: int, log_dir: str | P
 
 def _out_of_time(elapsed: float, next_chunk_s: float, budget_s: float | None) -> bool:
     """Whether the next chunk would end past the budget; rank 0 decides for every rank."""
-    stop = torch.tensor([budget_s is not None and elapsed + next_chunk_s > budget_s], dtype=torch.int32)
-    if torch.distributed.is_available() and torch.distributed.is_initialized():
-        if torch.distributed.get_backend() == "nccl":
-            stop = stop.cuda()
-        torch.distributed.broadcast(stop, src=0)
-    return bool(stop.item())
+    return broadcast_from_main(budget_s is not None and elapsed + next_chunk_s > budget_s)
 
 
 def finish(runner: OnPolicyRunner, log_dir: str | Path, policy_out: str | Path, checkpoint_out: str | Path,

@@ -42,8 +42,8 @@ def train_walker(robot_name: str, walker_cfg: dict, sim_cfg: dict, out_dir: str 
     env = walker_env(robot_name, walker_cfg, sim_cfg, rank.share(train["num_envs"]), threads, seed, rank.device(device))
     log.info("%s walker: %d envs on %s, %d iterations", robot_name, env.num_envs, sim_cfg["backend"], train["iterations"])
     log_dir = out_dir / "train"
-    if rank.is_main:
-        guard_reward(log_dir, walker_reward_of(walker_cfg), restart_on_reward_change)
     runner = run_training(env, runner_config(train, OBS_GROUPS), train["iterations"], log_dir, str(env.device),
-                          seed=seed, time_budget_s=time_budget_s, update_threads=threads)
+                          seed=seed, time_budget_s=time_budget_s, update_threads=threads,
+                          prepare_log_dir=lambda: guard_reward(log_dir, walker_reward_of(walker_cfg),
+                                                               restart_on_reward_change))
     finish(runner, log_dir, out_dir / "policy.pt", out_dir / "checkpoint.pt", out_dir / "metrics.csv")
