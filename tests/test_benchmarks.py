@@ -165,3 +165,16 @@ def test_update_cost_times_each_setting_in_a_process_of_its_own_where_the_settin
     assert update_cost.parse_setting("MKL_CBWR=AUTO,A=b=c") == {"MKL_CBWR": "AUTO", "A": "b=c"}
     with pytest.raises(ArgumentTypeError, match="NAME=VALUE"):
         update_cost.parse_setting("MKL_CBWR")
+
+
+def test_reference_pushers_walk_on_the_walker_given(monkeypatch):
+    from quadpush.benchmarks.reference_pushers import controller_records
+
+    monkeypatch.chdir(REPO)
+    config = load_config(REPO / "config.yaml")
+    config["pushing"]["episode_s"] = 1.0
+    shipped, _ = controller_records(config, "go1", "id", "cuboid", 2, "scripted", threads=1)
+    candidate, _ = controller_records(config, "go1", "id", "cuboid", 2, "scripted", threads=1,
+                                      walker=str(REPO / "assets/candidates/go1/walker/policy.pt"))
+    assert [r["index"] for r in candidate] == [r["index"] for r in shipped]  # the same rows
+    assert [r["final_position_error"] for r in candidate] != [r["final_position_error"] for r in shipped]

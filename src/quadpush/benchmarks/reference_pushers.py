@@ -2,8 +2,8 @@
 
     python -m quadpush.benchmarks.reference_pushers --robot go1 --family cuboid --episodes 64
 
-Three references for the learned policies, on the robot's shipped walker and the
-`evaluate` rule's MuJoCo C environment:
+Three references for the learned policies, on the robot's shipped walker (or `--walker`)
+and the `evaluate` rule's MuJoCo C environment:
 - `still`: a zero command all episode, so the object stays where it starts;
 - `scripted`: reads the true geometry, walks to the point behind the object on the
   object-goal line, faces the goal and pushes along the line, correcting lateral drift.
@@ -83,14 +83,15 @@ def scripted_command(env: PushingEnv, steer_gain: float = 0.0, steer_cap: float 
 
 def controller_records(config: dict, robot: str, suite: str, family: str, episodes: int, controller: str,
                        threads: int, seed: int = 0, steer_gain: float = STEER_GAIN,
-                       steer_cap: float = STEER_CAP) -> tuple[list[dict], StepLog]:
+                       steer_cap: float = STEER_CAP, walker: str | None = None) -> tuple[list[dict], StepLog]:
     """Records and the reward's step log (`reward_replay.record_rollout`) of `episodes`
-    sampled rows of (suite, family), one per world; the steer settings apply to `steering`
-    only."""
+    sampled rows of (suite, family), one per world, on `walker` (a policy.pt; default the
+    robot's shipped walker); the steer settings apply to `steering` only."""
     if controller not in CONTROLLERS:
         raise ValueError(f"unknown controller {controller!r}; choose from {CONTROLLERS}")
     rows = sample_variant_table(config["objects"], robot, suite, family, episodes, seed)
-    env = walker_env(robot, rows, {}, shipped_walker(robot), rule_params.scored_evaluation_params(config, robot), threads)
+    env = walker_env(robot, rows, {}, walker or shipped_walker(robot), rule_params.scored_evaluation_params(config, robot),
+                     threads)
     still = torch.zeros(episodes, 3)
     gain = steer_gain if controller == "steering" else 0.0
     return record_rollout(env, lambda obs: still if controller == "still" else scripted_command(env, gain, steer_cap))
@@ -107,12 +108,14 @@ def add_suite_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--criterion", default="C1", help="a criterion of config.yaml's evaluation.criteria")
     parser.add_argument("--steer-cap", type=float, default=STEER_CAP, help="[m] largest steering contact offset")
     parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--walker", help="walker policy.pt (default: the robot's shipped walker)")
 
 
 def main(argv: Sequence[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     add_suite_arguments(parser)
     parser.add_argument("--steer-gain", type=float, default=STEER_GAIN, help="[m/rad] steering contact offset")
+    parser.add_argument("--controllers", nargs="+", default=list(CONTROLLERS), choices=CONTROLLERS)
     args = parser.parse_args(argv)
     config = load_config(args.config)
     try:
@@ -122,9 +125,10 @@ def main(argv: Sequence[str] | None = None) -> None:
     torch.set_num_threads(1)
     rows: list[FailureModes] = []
     reward_rows: list[str] = []
-    for controller in CONTROLLERS:
+    for controller in args.controllers:
         records, log = controller_records(config, args.robot, args.suite, args.family, args.episodes, controller,
-                                          args.threads, steer_gain=args.steer_gain, steer_cap=args.steer_cap)
+                                          args.threads, steer_gain=args.steer_gain, steer_cap=args.steer_cap,
+                                          walker=args.walker)
         sums = replay(log, config["pushing"])
         rows.append(failure_modes(f"{args.robot}/{controller}/{args.suite}/{args.family}", records, criterion))
         names = ["return", *(name for name in sums if name != "return")]

@@ -76,7 +76,8 @@ def main(argv: Sequence[str] | None = None) -> None:
     labels, modes, logs = [], [], []
     for label, controller, gain in controllers(args.gains):
         records, log = controller_records(config, args.robot, args.suite, args.family, args.episodes, controller,
-                                          args.threads, steer_gain=gain, steer_cap=args.steer_cap)
+                                          args.threads, steer_gain=gain, steer_cap=args.steer_cap,
+                                          walker=args.walker)
         labels.append(label)
         modes.append(failure_modes(label, records, criterion))
         logs.append(log)
