@@ -178,3 +178,48 @@ def test_reference_pushers_walk_on_the_walker_given(monkeypatch):
                                       walker=str(REPO / "assets/candidates/go1/walker/policy.pt"))
     assert [r["index"] for r in candidate] == [r["index"] for r in shipped]  # the same rows
     assert [r["final_position_error"] for r in candidate] != [r["final_position_error"] for r in shipped]
+
+
+def test_base_underside_is_the_lowest_corner_of_the_base_colliders_alone():
+    import mujoco
+
+    from quadpush.benchmarks.push_contacts import base_underside
+
+    model = mujoco.MjModel.from_xml_string("""
+    <mujoco><worldbody><body name="base" pos="0 0 0.5"><freejoint/>
+      <geom type="box" size="0.2 0.1 0.05" pos="0 0 -0.02"/>
+      <geom type="sphere" size="0.03" pos="0.1 0 -0.06"/>
+      <geom type="sphere" size="0.03" pos="0 0 -0.4" contype="0" conaffinity="0"/>
+      <body name="leg" pos="0 0 -0.1"><joint type="hinge"/><geom type="capsule" size="0.02 0.2"/></body>
+    </body></worldbody></mujoco>""")
+    assert base_underside(model, model.body("base").id) == pytest.approx(0.09)
+
+
+def test_push_contacts_meter_the_robot_bodies_on_the_object_and_split_rows_by_height(monkeypatch):
+    from collections import Counter
+
+    import numpy as np
+
+    from quadpush.benchmarks.push_contacts import PushContacts, pushed_objects, report
+    from quadpush.objects.variants import sample_variant_table
+    from quadpush.scene import build_scene
+
+    monkeypatch.chdir(REPO)
+    config = load_config(REPO / "config.yaml")
+    config["pushing"]["episode_s"] = 2.0  # 20 high-level steps: the scripted pusher reaches its object
+    walker = str(REPO / "assets/pretrained/go1/walker/policy.pt")
+    contacts = pushed_objects(config, "go1", "id", "cuboid", 2, 1, walker)
+    rows = sample_variant_table(config["objects"], "go1", "id", "cuboid", 2, config["simulation"]["seed"])
+    np.testing.assert_allclose(contacts.object_heights, [2 * row.hz for row in rows], rtol=1e-6)
+    model = build_scene("go1", visual=False).compile()
+    robot_bodies = {model.body(b).name for b in range(1, model.nbody)} - {"object"}
+    assert contacts.impulse and set(contacts.impulse) <= robot_bodies
+    assert all(value > 0 for value in contacts.impulse.values())
+
+    made_up = PushContacts(records=[{"final_position_error": e} for e in (0.05, 0.3, 0.1)],
+                           object_heights=np.array([0.1, 0.2, 0.4]), impulse=Counter(base=3.0, FL_calf=1.0),
+                           base_depth=0.05)
+    text = report(made_up, height=0.3, distance=0.15)  # underside 0.25 m: rows 1 and 2 below it
+    assert "| base | 75.0% |" in text and "| FL_calf | 25.0% |" in text
+    assert "| below 0.250 m | 2 | 50.0% |" in text and "| at or above it | 1 | 100.0% |" in text
+    assert "| below 0.150 m | 1 | 100.0% |" in report(made_up, height=0.3, distance=0.15, split=0.15)
