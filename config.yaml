@@ -133,6 +133,8 @@ walker:
     lin_vel_z: -2.0
     ang_vel_xy: -0.05
     orientation: -2.0
+    base_height: 0.0              # on (base height - target)^2; 0: the walker picks its own height
+    base_height_target_ratio: 1.0 # target as a share of the robot's standing height
     torques: -0.02                # on (torque / effort limit)^2 summed over joints
     joint_acc: -2.5e-7
     action_rate: -0.01
@@ -140,7 +142,12 @@ walker:
     air_time_target: 0.3          # [s]
     stand_still: -0.5             # joint deviation from the default pose under a zero command
     termination: -10.0
-  robot_rewards: {}               # per-robot overrides, e.g. {spot: {torques: -0.05}}
+  robot_rewards:                  # per-robot overrides of the weights above, e.g. {spot: {torques: -0.05}}
+    # ANYmal-C walks low enough for its base to meet what it pushes (ID objects 0.30-0.525 m
+    # tall). Left free, its walker of 1,000 GPU iterations walks at 0.49 m and its base passes
+    # over the lower ones (docs/walkers.md, "Base height"). The shipped ANYmal-C walker
+    # trained before this term (2026-12-15) and walks at 0.33 m without it.
+    anymal_c: {base_height: -50.0, base_height_target_ratio: 0.65}
   train:                          # PPO with rsl-rl-lib's OnPolicyRunner
     num_envs: 4096
     iterations: 1000

@@ -69,6 +69,20 @@ def test_locomotion_step_returns_vecenv_tensors():
     torch.testing.assert_close(gravity, torch.tensor([0.0, 0.0, -1.0]).expand(N, 3), atol=0.05, rtol=0.0)
 
 
+def test_locomotion_pays_the_base_height_term_against_a_share_of_standing_height():
+    cfg = copy.deepcopy(CFG["walker"])
+    assert cfg["rewards"]["base_height"] == 0.0  # off unless a robot's override sets it
+    cfg["rewards"].update(base_height=-50.0, base_height_target_ratio=0.65)
+    backend = _backend(build_scene("go1", visual=False))
+    env = LocomotionEnv(backend, ROBOT, backend.models[0], cfg, seed=0)
+    _, _, dones, _ = env.step(torch.zeros(N, 12))
+    assert not dones.any()
+    height = env.state.base_pos[:, 2]
+    expected = -50.0 * (height - 0.65 * ROBOT.standing_height).square() * env.dt
+    torch.testing.assert_close(env.episode_sums["base_height"], expected.to(env.episode_sums["base_height"].dtype))
+    assert env.episode_sums["base_height"].lt(0).all()
+
+
 def test_locomotion_resets_place_standing_robots():
     env = loco_env()
     qpos, qvel = env.backend.qpos, env.backend.qvel

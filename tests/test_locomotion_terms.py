@@ -145,6 +145,12 @@ def test_feet_air_time():
     assert float(terms.feet_air_time(air, none_down, moving, target)[0]) == 0.0
 
 
+def test_base_height():
+    s = state(n=2, base_pos=(0.0, 0.0, 0.40))
+    s.base_pos[1, 2] = 0.30
+    torch.testing.assert_close(terms.base_height(s, 0.35), torch.tensor([0.0025, 0.0025], dtype=F64))
+
+
 def test_stand_still():
     default = torch.zeros(12, dtype=F64)
     joint_pos = torch.zeros(12, dtype=F64)

@@ -28,12 +28,12 @@ $defs:
       desired_kl: {type: number, exclusiveMinimum: 0}
   walker_reward_overrides:
     type: object
-    propertyNames: {enum: [track_lin_vel, track_ang_vel, tracking_sigma, lin_vel_z, ang_vel_xy, orientation, torques, joint_acc, action_rate, feet_air_time, air_time_target, stand_still, termination]}
+    propertyNames: {enum: [track_lin_vel, track_ang_vel, tracking_sigma, lin_vel_z, ang_vel_xy, orientation, base_height, base_height_target_ratio, torques, joint_acc, action_rate, feet_air_time, air_time_target, stand_still, termination]}
     additionalProperties: {type: number}
   walker_rewards:
     allOf:
       - {$ref: "#/$defs/walker_reward_overrides"}
-      - required: [track_lin_vel, track_ang_vel, tracking_sigma, lin_vel_z, ang_vel_xy, orientation, torques, joint_acc, action_rate, feet_air_time, air_time_target, stand_still, termination]
+      - required: [track_lin_vel, track_ang_vel, tracking_sigma, lin_vel_z, ang_vel_xy, orientation, base_height, base_height_target_ratio, torques, joint_acc, action_rate, feet_air_time, air_time_target, stand_still, termination]
   range:
     type: array
     items: {type: number}

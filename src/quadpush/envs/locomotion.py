@@ -172,6 +172,7 @@ class LocomotionEnv(VecEnv):
             "lin_vel_z": terms.lin_vel_z(state),
             "ang_vel_xy": terms.ang_vel_xy(state),
             "orientation": terms.orientation(state),
+            "base_height": terms.base_height(state, w["base_height_target_ratio"] * self.robot.standing_height),
             "torques": terms.torques(tau, io.effort),
             "joint_acc": terms.joint_acc(state.joint_vel, self.last_joint_vel, self.dt),
             "action_rate": terms.action_rate(io.last_action, last_action),

@@ -46,6 +46,11 @@ def orientation(state: RobotState) -> torch.Tensor:
     return state.projected_gravity[:, :2].square().sum(-1)
 
 
+def base_height(state: RobotState, target: float) -> torch.Tensor:
+    """legged_gym's base_height term: squared distance of the base above flat ground from `target`."""
+    return (state.base_pos[:, 2] - target).square()
+
+
 def pd_torque(target: torch.Tensor, state: RobotState, kp: float, kd: float, effort: torch.Tensor) -> torch.Tensor:
     """Torque the position servos apply, clipped to the effort limits."""
     tau = kp * (target - state.joint_pos) - kd * state.joint_vel
