@@ -24,13 +24,12 @@ import numpy as np
 import torch
 
 from quadpush import rule_params
-from quadpush.benchmarks.reference_pushers import PUSH_SPEED, add_suite_arguments, scripted_command
+from quadpush.benchmarks.reference_pushers import (PUSH_SPEED, add_suite_arguments, parse_suite_arguments,
+                                                   scripted_command)
 from quadpush.benchmarks.reward_replay import record_rollout
-from quadpush.config import load_config
 from quadpush.envs.pushing import PushingEnv
 from quadpush.evaluation.pushing_eval import shipped_walker, walker_env
 from quadpush.objects.variants import sample_variant_table
-from quadpush.paper.scoring import criterion_named
 from quadpush.training.walker import walker_env as locomotion_env
 
 SETTLE_S = 2.0  # [s] from standing to the commanded speed, left out of the height
@@ -161,13 +160,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--split-height", type=float,
                         help="[m] split the rows at this object height (default: the walker's base underside), "
                              "to compare two walkers on the same rows")
-    args = parser.parse_args(argv)
-    config = load_config(args.config)
-    try:
-        criterion = criterion_named(config["evaluation"], args.criterion)
-    except ValueError as error:
-        parser.error(str(error))
-    torch.set_num_threads(1)
+    args, config, criterion = parse_suite_arguments(parser, argv)
     walker = args.walker or shipped_walker(args.robot)
     contacts = pushed_objects(config, args.robot, args.suite, args.family, args.episodes, args.threads, walker)
     print(report(contacts, walking_height(config, args.robot, walker), criterion.position, args.split_height))

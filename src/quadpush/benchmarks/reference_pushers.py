@@ -32,7 +32,7 @@ from quadpush.envs.rotations import wrap_angle
 from quadpush.evaluation.pushing_eval import shipped_walker, walker_env
 from quadpush.objects.variants import sample_variant_table
 from quadpush.paper.failure_modes import FailureModes, failure_modes, markdown
-from quadpush.paper.scoring import criterion_named
+from quadpush.paper.scoring import Criterion, criterion_named
 
 PUSH_SPEED = 0.5  # [m/s]
 STANDOFF = 0.15  # [m] beyond the contact distance, where the robot lines up behind the object
@@ -111,11 +111,10 @@ def add_suite_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--walker", help="walker policy.pt (default: the robot's shipped walker)")
 
 
-def main(argv: Sequence[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    add_suite_arguments(parser)
-    parser.add_argument("--steer-gain", type=float, default=STEER_GAIN, help="[m/rad] steering contact offset")
-    parser.add_argument("--controllers", nargs="+", default=list(CONTROLLERS), choices=CONTROLLERS)
+def parse_suite_arguments(parser: argparse.ArgumentParser,
+                          argv: Sequence[str] | None) -> tuple[argparse.Namespace, dict, Criterion]:
+    """The parsed arguments, the config they name and its criterion (a usage error if the
+    config has no such criterion); torch on one thread, as the rollouts are MuJoCo's."""
     args = parser.parse_args(argv)
     config = load_config(args.config)
     try:
@@ -123,6 +122,15 @@ def main(argv: Sequence[str] | None = None) -> None:
     except ValueError as error:
         parser.error(str(error))
     torch.set_num_threads(1)
+    return args, config, criterion
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_suite_arguments(parser)
+    parser.add_argument("--steer-gain", type=float, default=STEER_GAIN, help="[m/rad] steering contact offset")
+    parser.add_argument("--controllers", nargs="+", default=list(CONTROLLERS), choices=CONTROLLERS)
+    args, config, criterion = parse_suite_arguments(parser, argv)
     rows: list[FailureModes] = []
     reward_rows: list[str] = []
     for controller in args.controllers:

@@ -18,14 +18,11 @@ import argparse
 from collections.abc import Sequence
 from itertools import combinations
 
-import torch
-
-from quadpush.benchmarks.reference_pushers import add_suite_arguments, controller_records
+from quadpush.benchmarks.reference_pushers import add_suite_arguments, controller_records, parse_suite_arguments
 from quadpush.benchmarks.reward_replay import replay
 from quadpush.cli import apply_overrides
-from quadpush.config import load_config
 from quadpush.paper.failure_modes import FailureModes, failure_modes
-from quadpush.paper.scoring import Criterion, criterion_named
+from quadpush.paper.scoring import Criterion
 
 
 def variant_config(config: dict, text: str) -> dict:
@@ -63,16 +60,13 @@ def main(argv: Sequence[str] | None = None) -> None:
                         help="[m/rad] steering gains, one controller each")
     parser.add_argument("--variant", action="append", default=[],
                         help="reward weights or constants to change, name=value[,name=value...]; repeatable")
-    args = parser.parse_args(argv)
-    config = load_config(args.config)
+    args, config, criterion = parse_suite_arguments(parser, argv)
     try:
-        criterion = criterion_named(config["evaluation"], args.criterion)
         rewards = {args.config: config["pushing"]}
         for text in args.variant:
             rewards[text] = variant_config(config, text)["pushing"]
     except ValueError as error:
         parser.error(str(error))
-    torch.set_num_threads(1)
     labels, modes, logs = [], [], []
     for label, controller, gain in controllers(args.gains):
         records, log = controller_records(config, args.robot, args.suite, args.family, args.episodes, controller,
