@@ -209,7 +209,7 @@ def test_push_contacts_meter_the_robot_bodies_on_the_object_and_split_rows_by_he
     config["pushing"]["episode_s"] = 2.0  # 20 high-level steps: the scripted pusher reaches its object
     walker = str(REPO / "assets/pretrained/go1/walker/policy.pt")
     contacts = pushed_objects(config, "go1", "id", "cuboid", 2, 1, walker)
-    rows = sample_variant_table(config["objects"], "go1", "id", "cuboid", 2, config["simulation"]["seed"])
+    rows = sample_variant_table(config["objects"], "go1", "id", "cuboid", 2, 0)  # reference_pushers' rows
     np.testing.assert_allclose(contacts.object_heights, [2 * row.hz for row in rows], rtol=1e-6)
     model = build_scene("go1", visual=False).compile()
     robot_bodies = {model.body(b).name for b in range(1, model.nbody)} - {"object"}

@@ -25,11 +25,10 @@ import torch
 
 from quadpush import rule_params
 from quadpush.benchmarks.reference_pushers import (PUSH_SPEED, add_suite_arguments, parse_suite_arguments,
-                                                   scripted_command)
+                                                   scripted_command, suite_env)
 from quadpush.benchmarks.reward_replay import record_rollout
 from quadpush.envs.pushing import PushingEnv
-from quadpush.evaluation.pushing_eval import shipped_walker, walker_env
-from quadpush.objects.variants import sample_variant_table
+from quadpush.evaluation.pushing_eval import shipped_walker
 from quadpush.training.walker import walker_env as locomotion_env
 
 SETTLE_S = 2.0  # [s] from standing to the commanded speed, left out of the height
@@ -116,10 +115,9 @@ class PushContacts:
 
 def pushed_objects(config: dict, robot: str, suite: str, family: str, episodes: int, threads: int,
                    walker: str) -> PushContacts:
-    """The centre-line pusher on `episodes` rows of (suite, family), with the contact impulse
-    each robot body puts on the objects over the rows' episodes."""
-    rows = sample_variant_table(config["objects"], robot, suite, family, episodes, config["simulation"]["seed"])
-    env = walker_env(robot, rows, {}, walker, rule_params.scored_evaluation_params(config, robot), threads)
+    """The centre-line pusher on `episodes` rows of (suite, family), the rows `reference_pushers`
+    draws, with the contact impulse each robot body puts on the objects over their episodes."""
+    env = suite_env(config, robot, suite, family, episodes, threads, walker=walker)
     measure, steps = contact_impulse_meter(env)
 
     def pusher(obs):

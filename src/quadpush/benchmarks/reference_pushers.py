@@ -81,6 +81,15 @@ def scripted_command(env: PushingEnv, steer_gain: float = 0.0, steer_cap: float 
                         1.5 * heading_error], -1)
 
 
+def suite_env(config: dict, robot: str, suite: str, family: str, episodes: int, threads: int, seed: int = 0,
+              walker: str | None = None) -> PushingEnv:
+    """The `evaluate` rule's MuJoCo C environment on `episodes` sampled rows of (suite, family),
+    one per world, with its reward, on `walker` (a policy.pt; default the robot's shipped walker)."""
+    rows = sample_variant_table(config["objects"], robot, suite, family, episodes, seed)
+    return walker_env(robot, rows, {}, walker or shipped_walker(robot), rule_params.scored_evaluation_params(config, robot),
+                      threads)
+
+
 def controller_records(config: dict, robot: str, suite: str, family: str, episodes: int, controller: str,
                        threads: int, seed: int = 0, steer_gain: float = STEER_GAIN,
                        steer_cap: float = STEER_CAP, walker: str | None = None) -> tuple[list[dict], StepLog]:
@@ -89,9 +98,7 @@ def controller_records(config: dict, robot: str, suite: str, family: str, episod
     robot's shipped walker); the steer settings apply to `steering` only."""
     if controller not in CONTROLLERS:
         raise ValueError(f"unknown controller {controller!r}; choose from {CONTROLLERS}")
-    rows = sample_variant_table(config["objects"], robot, suite, family, episodes, seed)
-    env = walker_env(robot, rows, {}, walker or shipped_walker(robot), rule_params.scored_evaluation_params(config, robot),
-                     threads)
+    env = suite_env(config, robot, suite, family, episodes, threads, seed, walker)
     still = torch.zeros(episodes, 3)
     gain = steer_gain if controller == "steering" else 0.0
     return record_rollout(env, lambda obs: still if controller == "still" else scripted_command(env, gain, steer_cap))
