@@ -2,6 +2,7 @@
 # training jobs ask for one GPU (the plugin maps `gpu` to --gpus), CPU jobs for cores.
 #   snakemake --workflow-profile workflow/profiles/slurm all
 # Set slurm_partition / slurm_account for your site below or with --default-resources.
+# Export WARP_CACHE_PATH=<shared folder> first so jobs share MuJoCo Warp's compiled kernels (README).
 executor: slurm
 jobs: 64
 latency-wait: 60
