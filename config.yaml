@@ -145,8 +145,8 @@ walker:
   robot_rewards:                  # per-robot overrides of the weights above, e.g. {spot: {torques: -0.05}}
     # ANYmal-C walks low enough for its base to meet what it pushes (ID objects 0.30-0.525 m
     # tall). Left free, its walker of 1,000 GPU iterations walks at 0.49 m and its base passes
-    # over the lower ones (docs/walkers.md, "Base height"). The shipped ANYmal-C walker
-    # trained before this term (2026-12-15) and walks at 0.33 m without it.
+    # over the lower ones (docs/walkers.md, "Base height"); with it, all 1,000 walk at 0.36 m
+    # (the walker shipped since 2026-12-21).
     anymal_c: {base_height: -50.0, base_height_target_ratio: 0.65}
   train:                          # PPO with rsl-rl-lib's OnPolicyRunner
     num_envs: 4096
