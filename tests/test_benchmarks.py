@@ -223,3 +223,32 @@ def test_push_contacts_meter_the_robot_bodies_on_the_object_and_split_rows_by_he
     assert "| base | 75.0% |" in text and "| FL_calf | 25.0% |" in text
     assert "| below 0.250 m | 2 | 50.0% |" in text and "| at or above it | 1 | 100.0% |" in text
     assert "| below 0.150 m | 1 | 100.0% |" in report(made_up, height=0.3, distance=0.15, split=0.15)
+
+
+def test_yaw_drift_table_reads_each_time_from_running_episodes_only():
+    import numpy as np
+
+    from quadpush.benchmarks.yaw_drift import drift_table
+
+    # 3 episodes, 4 steps of 0.5 s; the third ends after its second step
+    position = np.array([[1.0, 0.8, 0.4, 0.1], [1.0, 0.6, 0.2, 0.1], [1.0, 0.9, np.nan, np.nan]])
+    yaw_deg = np.array([[0.0, 5.0, 20.0, 30.0], [0.0, 10.0, 10.0, 10.0], [0.0, 40.0, np.nan, np.nan]])
+    traces = np.stack([position, np.radians(yaw_deg)], -1)
+    lines = drift_table(traces, 0.5, 15.0, times_s=(1.0, 2.0, 5.0)).splitlines()
+    assert lines[2] == "| 1.0 | 3 | 0.80 | 10.0 | 66.7% |"
+    assert lines[3] == "| 2.0 | 2 | 0.10 | 20.0 | 50.0% |"
+    assert len(lines) == 4  # 5 s is past the horizon
+
+
+def test_yaw_drift_goal_yaw_at_object_changes_only_the_goal_yaw():
+    import dataclasses
+
+    from quadpush.benchmarks.yaw_drift import goal_yaw_at_object
+    from quadpush.objects.variants import sample_variant_table
+
+    config = load_config(REPO / "config.yaml")
+    rows = sample_variant_table(config["objects"], "go1", "id", "cuboid", 3, 0)
+    turned = goal_yaw_at_object(rows)
+    assert [r.goal_yaw for r in turned] == [r.yaw for r in rows]
+    assert all(r.goal_yaw != r.yaw for r in rows)
+    assert [dataclasses.replace(t, goal_yaw=r.goal_yaw) for t, r in zip(turned, rows)] == rows
