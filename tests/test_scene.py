@@ -55,6 +55,33 @@ def test_primitive_scene_compiles_and_steps(robot, family):
     assert model.body_mass[model.body(OBJECT_BODY).id] == pytest.approx(variant.mass)
 
 
+@pytest.mark.parametrize("family", PRIMITIVE_FAMILIES)
+@pytest.mark.parametrize("object_friction", ["max", "own"])
+def test_object_friction_decides_the_friction_of_the_object_floor_contact(family, object_friction):
+    variant = sample_variant_table(OBJECTS, "go1", "id", family, 1, 0)[0]
+    assert variant.friction < 1.0  # below the floor's, so the two settings differ
+    model, data = _step_scene(build_scene("go1", variant, object_friction=object_friction), "go1")
+    layout = scene_layout(model, get_robot("go1").base_body)
+    active, inactive = ((layout.box_geom, layout.cylinder_geom) if family == "cuboid"
+                        else (layout.cylinder_geom, layout.box_geom))
+    floor = model.geom("floor").id
+    frictions = [data.contact[i].friction[0] for i in range(data.ncon)
+                 if {data.contact[i].geom1, data.contact[i].geom2} == {floor, active}]
+    assert frictions
+    expected = 1.0 if object_friction == "max" else variant.friction
+    assert frictions == pytest.approx([expected] * len(frictions))
+    # the 1 mm collider of the other family carries the same priority, for when a world switches
+    assert model.geom_priority[inactive] == model.geom_priority[active]
+    robot_priorities = model.geom_priority[model.geom_bodyid != model.body(OBJECT_BODY).id]
+    assert (model.geom_priority[active] > robot_priorities.max()) == (object_friction == "own")
+
+
+def test_unknown_object_friction_setting_is_refused():
+    variant = sample_variant_table(OBJECTS, "go1", "id", "cuboid", 1, 0)[0]
+    with pytest.raises(ValueError, match="object_friction"):
+        build_scene("go1", variant, object_friction="min")
+
+
 @pytest.mark.parametrize("robot", ["go1", "anymal_c", "spot"])
 def test_decomposed_chair_scene_compiles_and_steps(robot, chair):
     footprints = {f"chair_{k}": chair.footprint_radius() for k in range(OBJECTS["unseen"]["prototypes_per_shape"])}

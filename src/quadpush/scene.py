@@ -69,14 +69,27 @@ def _add_primitive_pair(spec: mujoco.MjSpec, kind: str) -> None:
         name=OBJECT_CYLINDER_GEOM if kind == "box" else OBJECT_BOX_GEOM, type=other_type,
         size=[INACTIVE_SIZE, INACTIVE_SIZE, INACTIVE_SIZE if kind != "box" else 0.0],
     )
-    for attr in ("contype", "conaffinity", "condim", "friction", "rgba"):
+    for attr in ("contype", "conaffinity", "condim", "friction", "priority", "rgba"):
         setattr(other, attr, getattr(active, attr))
 
 
 def physics_options(sim_cfg: dict) -> dict:
     """build_scene's physics arguments from config.simulation."""
     return {"colliders": sim_cfg["colliders"], "timestep": sim_cfg["timestep"],
-            "solver_iterations": sim_cfg.get("solver_iterations"), "ls_iterations": sim_cfg.get("ls_iterations")}
+            "solver_iterations": sim_cfg.get("solver_iterations"), "ls_iterations": sim_cfg.get("ls_iterations"),
+            "object_friction": sim_cfg.get("object_friction", "max")}
+
+
+def _object_contact_priority(spec: mujoco.MjSpec, object_friction: str) -> int:
+    """"max": MuJoCo's rule, a contact takes the larger friction of its two geoms, so the
+    floor's 1.0 governs the object's sliding whatever the object's own coefficient; "own":
+    the object's colliders outrank every other geom (the robot's feet have priority 1), so
+    each of its contacts takes the object's coefficient."""
+    if object_friction == "max":
+        return 0
+    if object_friction == "own":
+        return 1 + max((geom.priority for geom in spec.geoms), default=0)
+    raise ValueError(f"simulation.object_friction must be 'max' or 'own', got {object_friction!r}")
 
 
 def build_scene(
@@ -88,6 +101,7 @@ def build_scene(
     visual: bool = True,
     solver_iterations: int | None = None,
     ls_iterations: int | None = None,
+    object_friction: str = "max",
 ) -> mujoco.MjSpec:
     """The spec of one world: `robot` on a floor with `variant`'s object and a goal marker.
 
@@ -95,6 +109,7 @@ def build_scene(
     variants get the primitive pair; mesh variants their convex parts. `visual=False`
     drops what only rendering needs (MuJoCo C worlds are one model each: keep them small).
     `solver_iterations` / `ls_iterations` cap the constraint solver (None: the model's own).
+    `object_friction` says which friction the object's contacts take (_object_contact_priority).
     """
     spec = robot_spec(robot, colliders)
     spec.option.timestep = timestep
@@ -107,7 +122,8 @@ def build_scene(
     _add_floor(spec)
     _add_foot_sensors(spec, robot)
     if variant is not None:
-        add_object(spec, variant, prototype, name=OBJECT_BODY)
+        add_object(spec, variant, prototype, name=OBJECT_BODY,
+                   contact_priority=_object_contact_priority(spec, object_friction))
         if variant.kind in ("box", "cylinder"):
             _add_primitive_pair(spec, variant.kind)
         _add_goal_marker(spec)

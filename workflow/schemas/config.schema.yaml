@@ -76,6 +76,7 @@ properties:
       seed: {type: integer, minimum: 0}
       solver_iterations: {type: [integer, "null"], minimum: 1}
       ls_iterations: {type: [integer, "null"], minimum: 1}
+      object_friction: {enum: [max, own]}
   objects:
     type: object
     additionalProperties: false

@@ -38,16 +38,21 @@ def inertial(variant: ObjectVariant, prototype: Prototype | None = None) -> tupl
     return prototype.com * variant.scale + offset, prototype.inertia_for(variant.scale, variant.mass)
 
 
-def _collider_defaults(geom: mujoco.MjsGeom, friction: float) -> None:
+def _collider_defaults(geom: mujoco.MjsGeom, friction: float, priority: int) -> None:
     geom.contype = 1
     geom.conaffinity = 1
     geom.friction = [friction, _TORSIONAL_FRICTION, _ROLLING_FRICTION]
+    geom.priority = priority
 
 
 def add_object(
-    spec: mujoco.MjSpec, variant: ObjectVariant, prototype: Prototype | None = None, name: str = "object"
+    spec: mujoco.MjSpec, variant: ObjectVariant, prototype: Prototype | None = None, name: str = "object",
+    contact_priority: int = 0,
 ) -> mujoco.MjsBody:
-    """Add the variant as free body `name` (joint `<name>_root`) to `spec.worldbody`."""
+    """Add the variant as free body `name` (joint `<name>_root`) to `spec.worldbody`.
+
+    `contact_priority` is its colliders' MuJoCo geom priority: a contact takes the friction
+    of the geom of higher priority, and between equals the larger of the two."""
     if spec.compiler.inertiafromgeom == mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_TRUE:
         raise ValueError("compiler inertiafromgeom='true' would override the object's explicit inertial")
     ipos, inertia = inertial(variant, prototype)
@@ -62,12 +67,12 @@ def add_object(
         body.pos = [0.0, 0.0, variant.hz]
         geom = body.add_geom(name=f"{name}_collider", type=mujoco.mjtGeom.mjGEOM_BOX,
                              size=[variant.hx, variant.hy, variant.hz])
-        _collider_defaults(geom, variant.friction)
+        _collider_defaults(geom, variant.friction, contact_priority)
     elif variant.kind == "cylinder":
         body.pos = [0.0, 0.0, variant.half_height]
         geom = body.add_geom(name=f"{name}_collider", type=mujoco.mjtGeom.mjGEOM_CYLINDER,
                              size=[variant.radius, variant.half_height, 0.0])
-        _collider_defaults(geom, variant.friction)
+        _collider_defaults(geom, variant.friction, contact_priority)
     else:
         assert prototype is not None  # checked by inertial()
         parts = prototype.scaled_parts(variant.scale)
@@ -77,5 +82,5 @@ def add_object(
             spec.add_mesh(name=mesh_name, uservert=part.vertices.ravel().tolist(),
                           userface=part.faces.ravel().tolist(), inertia=mujoco.mjtMeshInertia.mjMESH_INERTIA_CONVEX)
             geom = body.add_geom(name=mesh_name, type=mujoco.mjtGeom.mjGEOM_MESH, meshname=mesh_name)
-            _collider_defaults(geom, variant.friction)
+            _collider_defaults(geom, variant.friction, contact_priority)
     return body
