@@ -135,3 +135,32 @@ def test_updates_run_on_their_own_thread_count():
         assert seen == [2] and torch.get_num_threads() == 1
     finally:
         torch.set_num_threads(before)
+
+
+def test_noise_reset_sets_only_the_action_noise(tmp_path, capsys):
+    from quadpush.training.noise_reset import main
+
+    weights = torch.arange(6.0).reshape(2, 3)
+    source = tmp_path / "checkpoint.pt"
+    torch.save({"iter": 790, "actor_state_dict": {"distribution.std_param": torch.tensor([0.127, 0.011, 0.381]),
+                                                  "mlp.0.weight": weights},
+                "optimizer_state_dict": {"step": 3}}, source)
+    main([str(source), str(tmp_path / "train" / "model_790.pt"), "--std", "0.5"])
+    copy = torch.load(tmp_path / "train" / "model_790.pt", weights_only=False)
+    assert copy["actor_state_dict"]["distribution.std_param"].tolist() == [0.5, 0.5, 0.5]
+    assert torch.equal(copy["actor_state_dict"]["mlp.0.weight"], weights)
+    assert copy["iter"] == 790 and copy["optimizer_state_dict"] == {"step": 3}
+    assert "[0.127, 0.011, 0.381] -> 0.5" in capsys.readouterr().out
+    assert torch.load(source, weights_only=False)["actor_state_dict"]["distribution.std_param"][1] == pytest.approx(0.011)
+
+
+def test_noise_reset_refuses_a_policy_without_scalar_noise_and_a_bad_std(tmp_path):
+    from quadpush.training.noise_reset import reset_action_noise
+
+    source = tmp_path / "checkpoint.pt"
+    torch.save({"iter": 1, "actor_state_dict": {"distribution.log_std_param": torch.zeros(3)}}, source)
+    with pytest.raises(ValueError, match="std_param"):
+        reset_action_noise(source, tmp_path / "out.pt", 0.5)
+    with pytest.raises(ValueError, match="> 0"):
+        reset_action_noise(source, tmp_path / "out.pt", 0.0)
+    assert not (tmp_path / "out.pt").exists()
