@@ -81,10 +81,10 @@ def physics_options(sim_cfg: dict) -> dict:
 
 
 def _object_contact_priority(spec: mujoco.MjSpec, object_friction: str) -> int:
-    """"max": MuJoCo's rule, a contact takes the larger friction of its two geoms, so the
-    floor's 1.0 governs the object's sliding whatever the object's own coefficient; "own":
-    the object's colliders outrank every other geom (the robot's feet have priority 1), so
-    each of its contacts takes the object's coefficient."""
+    """Under "max", MuJoCo's rule, a contact takes the larger friction of its two geoms, so
+    the floor's 1.0 governs the object's sliding whatever the object's own coefficient.
+    Under "own" the object's colliders outrank every other geom (the robot's feet have
+    priority 1), so each of its contacts takes the object's coefficient."""
     if object_friction == "max":
         return 0
     if object_friction == "own":
