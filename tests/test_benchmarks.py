@@ -252,3 +252,20 @@ def test_yaw_drift_goal_yaw_at_object_changes_only_the_goal_yaw():
     assert [r.goal_yaw for r in turned] == [r.yaw for r in rows]
     assert all(r.goal_yaw != r.yaw for r in rows)
     assert [dataclasses.replace(t, goal_yaw=r.goal_yaw) for t, r in zip(turned, rows)] == rows
+
+
+def test_eval_cell_scores_records_as_table3_and_writes_them_where_failure_modes_reads(tmp_path):
+    from quadpush.benchmarks.eval_cell import cell_records_path, success_summary
+    from quadpush.evaluation.pushing_eval import write_records
+    from quadpush.paper.failure_modes import cell_files
+    from quadpush.paper.scoring import Criterion
+
+    def record(position: float, yaw: float, early: bool = False) -> dict:
+        return {"final_position_error": position, "final_yaw_error": yaw, "early_termination": early}
+
+    records = [record(0.05, 0.1), record(0.12, 0.2), record(0.05, 0.1, early=True), record(0.5, 0.0)]
+    criteria = [Criterion("C1", 0.15, 15.0), Criterion("C2", 0.10, 10.0)]
+    assert success_summary(records, criteria) == "C1 2/4 (50.0%), C2 1/4 (25.0%)"
+    path = cell_records_path(tmp_path, "go1", "teacher", "cuboid")
+    write_records(records, path)
+    assert cell_files(tmp_path) == [path]
