@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from quadpush.paper.failure_modes import failure_modes, initial_yaw_offset, main
+from quadpush.paper.failure_modes import failure_modes, initial_yaw_offset, main, split_by, variant_value
 from quadpush.paper.scoring import Criterion
 
 C1 = Criterion("C1", 0.15, 15.0)
@@ -58,3 +58,33 @@ def test_main_names_an_unknown_criterion(tmp_path, capsys):
     with pytest.raises(SystemExit):
         main([str(tmp_path), "--criterion", "C9", "--config", str(REPO / "config.yaml")])
     assert "unknown criterion 'C9'" in capsys.readouterr().err
+
+
+def test_split_groups_episodes_by_a_ratio_of_variant_columns():
+    def tipped(radius: float, half_height: float, early: bool, fell: bool = False) -> dict:
+        return {**record(0.05, 5.0, 10.0, early=early), "fell": fell, "radius": radius, "half_height": half_height}
+
+    records = [tipped(0.2, 0.1, False), tipped(0.25, 0.1, False), tipped(0.15, 0.15, True),
+               tipped(0.16, 0.16, True, fell=True)]
+    squat, tall = split_by(records, "half_height/radius", C1, bins=2)
+    assert (squat.low, squat.high, squat.episodes, squat.success, squat.ended_early) == (0.4, 0.5, 2, 100.0, 0.0)
+    assert (tall.low, tall.high, tall.success, tall.ended_early, tall.fell) == (1.0, 1.0, 0.0, 100.0, 50.0)
+    with pytest.raises(ValueError, match="no column 'height'"):
+        variant_value(records[0], "height/radius")
+
+
+def test_main_splits_the_cells_its_pattern_selects(tmp_path, capsys):
+    for cell in ("go1/teacher/id/cuboid", "go1/student/id/cuboid"):
+        path = tmp_path / cell / "records.csv"
+        path.parent.mkdir(parents=True)
+        rows = [{**r, "radius": 0.1 * (i + 1)} for i, r in enumerate(RECORDS)]
+        with path.open("w", newline="") as f:
+            writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+            writer.writeheader()
+            writer.writerows(rows)
+    main([str(tmp_path), "--cell", "*/teacher/*", "--split", "radius", "--bins", "2",
+          "--config", str(REPO / "config.yaml")])
+    out = capsys.readouterr().out
+    assert "go1/teacher/id/cuboid, by radius:" in out and "student" not in out
+    assert "| 0.1-0.2 | 2 | 50.0% | 0.0% | 0.0% |" in out
+    assert "| 0.3-0.4 | 2 | 0.0% | 50.0% | 50.0% |" in out

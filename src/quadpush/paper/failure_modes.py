@@ -7,11 +7,18 @@ yaw error at the end compares with the yaw offset the episode started with (goal
 minus the object's initial yaw, from the variant columns of the record).
 
     python -m quadpush.paper.failure_modes results/eval --criterion C1
+    python -m quadpush.paper.failure_modes results/eval --cell 'go1/teacher/id/cylinder' --split half_height/radius
+
+`--split COLUMN` (a variant column of the records, or a ratio `A/B` of two) sorts each
+cell's episodes by that value into `--bins` groups of equal size and prints, per group,
+the success rate and how many episodes ended early and how many by a fall: which objects
+a policy fails on (docs/training_log.md, "Twenty-second step": Go1's tall cylinders tip).
 """
 
 from __future__ import annotations
 
 import argparse
+import fnmatch
 import math
 import statistics
 from collections.abc import Mapping, Sequence
@@ -66,6 +73,56 @@ def failure_modes(cell: str, records: Sequence[Mapping], criterion: Criterion) -
     )
 
 
+@dataclass(frozen=True)
+class SplitGroup:
+    """One group of a cell's episodes, sorted by a variant value; rates in percent."""
+
+    low: float
+    high: float
+    episodes: int
+    success: float
+    ended_early: float
+    fell: float
+
+
+def variant_value(record: Mapping, expression: str) -> float:
+    """A record's column ("radius") or the ratio of two ("half_height/radius")."""
+    names = expression.split("/")
+    if len(names) > 2 or not all(names):
+        raise ValueError(f"{expression!r}: give a column or a ratio of two columns, A/B")
+    missing = [n for n in names if n not in record]
+    if missing:
+        raise ValueError(f"no column {missing[0]!r} in the records; they have {sorted(record)}")
+    values = [float(record[n]) for n in names]
+    return values[0] if len(values) == 1 else values[0] / values[1]
+
+
+def split_by(records: Sequence[Mapping], expression: str, criterion: Criterion, bins: int = 4) -> list[SplitGroup]:
+    """`records` sorted by `variant_value` into `bins` groups of (nearly) equal size."""
+    ranked = sorted(records, key=lambda r: variant_value(r, expression))
+    groups = []
+    for i in range(bins):
+        group = ranked[i * len(ranked) // bins:(i + 1) * len(ranked) // bins]
+        if not group:
+            continue
+        n = len(group)
+        groups.append(SplitGroup(
+            low=variant_value(group[0], expression), high=variant_value(group[-1], expression), episodes=n,
+            success=100.0 * sum(succeeded(r, criterion) for r in group) / n,
+            ended_early=100.0 * sum(bool(r["early_termination"]) for r in group) / n,
+            fell=100.0 * sum(bool(r["fell"]) for r in group) / n))
+    return groups
+
+
+def split_markdown(cell: str, groups: Sequence[SplitGroup], expression: str, criterion: Criterion) -> str:
+    lines = [f"{cell}, by {expression}:", "",
+             f"| {expression} | episodes | {criterion.name} | ended early | of them by a fall |", "|" + " --- |" * 5]
+    for g in groups:
+        lines.append(f"| {g.low:.3g}-{g.high:.3g} | {g.episodes} | {g.success:.1f}% | {g.ended_early:.1f}% "
+                     f"| {g.fell:.1f}% |")
+    return "\n".join(lines)
+
+
 def cell_files(eval_dir: str | Path) -> list[Path]:
     """records.csv of every cell under `eval_dir` (<robot>/<policy>/<suite>/<family>/)."""
     return sorted(Path(eval_dir).glob("*/*/*/*/records.csv"))
@@ -88,17 +145,27 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("eval_dir", type=Path, help="the evaluate stage's output folder, e.g. results/eval")
     parser.add_argument("--criterion", default="C1", help="a criterion of config.yaml's evaluation.criteria")
     parser.add_argument("--config", type=Path, default=Path("config.yaml"))
+    parser.add_argument("--cell", default="*", help="cells to read, a pattern over robot/policy/suite/family")
+    parser.add_argument("--split", metavar="COLUMN", help="split each cell by a variant column or a ratio A/B")
+    parser.add_argument("--bins", type=int, default=4, help="groups of --split")
     args = parser.parse_args(argv)
     try:
         criterion = criterion_named(load_config(args.config)["evaluation"], args.criterion)
     except ValueError as error:
         parser.error(str(error))
-    files = cell_files(args.eval_dir)
-    if not files:
-        parser.error(f"no <robot>/<policy>/<suite>/<family>/records.csv under {args.eval_dir}")
-    rows = [failure_modes("/".join(f.parent.relative_to(args.eval_dir).parts), read_records(f), criterion)
-            for f in files]
-    print(markdown(rows, criterion))
+    cells = {"/".join(f.parent.relative_to(args.eval_dir).parts): f for f in cell_files(args.eval_dir)}
+    cells = {name: f for name, f in cells.items() if fnmatch.fnmatch(name, args.cell)}
+    if not cells:
+        parser.error(f"no <robot>/<policy>/<suite>/<family>/records.csv matching {args.cell!r} under {args.eval_dir}")
+    if not args.split:
+        print(markdown([failure_modes(name, read_records(f), criterion) for name, f in cells.items()], criterion))
+        return
+    try:
+        tables = [split_markdown(name, split_by(read_records(f), args.split, criterion, args.bins), args.split,
+                                 criterion) for name, f in cells.items()]
+    except ValueError as error:
+        parser.error(str(error))
+    print("\n\n".join(tables))
 
 
 if __name__ == "__main__":
