@@ -1,11 +1,11 @@
 """Position and yaw scored apart (quadpush.paper.failure_modes) on hand-built records."""
 
-import csv
 import math
 from pathlib import Path
 
 import pytest
 
+from quadpush.evaluation.pushing_eval import write_records
 from quadpush.paper.failure_modes import failure_modes, initial_yaw_offset, main, split_by, variant_value
 from quadpush.paper.scoring import Criterion
 
@@ -43,12 +43,7 @@ def test_failure_modes_splits_position_and_yaw():
 
 
 def test_main_prints_one_row_per_cell(tmp_path, capsys):
-    cell = tmp_path / "go1" / "teacher" / "id" / "cuboid"
-    cell.mkdir(parents=True)
-    with (cell / "records.csv").open("w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=list(RECORDS[0]))
-        writer.writeheader()
-        writer.writerows(RECORDS)
+    write_records(RECORDS, tmp_path / "go1" / "teacher" / "id" / "cuboid" / "records.csv")
     main([str(tmp_path), "--criterion", "C1", "--config", str(REPO / "config.yaml")])
     rows = [line for line in capsys.readouterr().out.splitlines() if line.startswith("| go1/")]
     assert rows == ["| go1/teacher/id/cuboid | 4 | 25.0% | 50.0% | 50.0% | 25.0% | 15.0 deg | 5.0 deg | 25.0% |"]
@@ -75,13 +70,8 @@ def test_split_groups_episodes_by_a_ratio_of_variant_columns():
 
 def test_main_splits_the_cells_its_pattern_selects(tmp_path, capsys):
     for cell in ("go1/teacher/id/cuboid", "go1/student/id/cuboid"):
-        path = tmp_path / cell / "records.csv"
-        path.parent.mkdir(parents=True)
-        rows = [{**r, "radius": 0.1 * (i + 1)} for i, r in enumerate(RECORDS)]
-        with path.open("w", newline="") as f:
-            writer = csv.DictWriter(f, fieldnames=list(rows[0]))
-            writer.writeheader()
-            writer.writerows(rows)
+        write_records([{**r, "radius": 0.1 * (i + 1)} for i, r in enumerate(RECORDS)],
+                      tmp_path / cell / "records.csv")
     main([str(tmp_path), "--cell", "*/teacher/*", "--split", "radius", "--bins", "2",
           "--config", str(REPO / "config.yaml")])
     out = capsys.readouterr().out

@@ -11,7 +11,8 @@ minus the object's initial yaw, from the variant columns of the record).
 
 `--split COLUMN` (a variant column of the records, or a ratio `A/B` of two) sorts each
 cell's episodes by that value into `--bins` groups of equal size and prints, per group,
-the success rate and how many episodes ended early and how many by a fall: which objects
+the success rate, the share of episodes that ended early and the share that ended by
+the robot falling (part of the first): which objects
 a policy fails on (docs/training_log.md, "Twenty-second step": Go1's tall cylinders tip).
 """
 
@@ -100,14 +101,15 @@ def variant_value(record: Mapping, expression: str) -> float:
 def split_by(records: Sequence[Mapping], expression: str, criterion: Criterion, bins: int = 4) -> list[SplitGroup]:
     """`records` sorted by `variant_value` into `bins` groups of (nearly) equal size."""
     ranked = sorted(records, key=lambda r: variant_value(r, expression))
+    values = [variant_value(r, expression) for r in ranked]
     groups = []
     for i in range(bins):
-        group = ranked[i * len(ranked) // bins:(i + 1) * len(ranked) // bins]
-        if not group:
+        first, end = i * len(ranked) // bins, (i + 1) * len(ranked) // bins
+        if first == end:
             continue
-        n = len(group)
+        group, n = ranked[first:end], end - first
         groups.append(SplitGroup(
-            low=variant_value(group[0], expression), high=variant_value(group[-1], expression), episodes=n,
+            low=values[first], high=values[end - 1], episodes=n,
             success=100.0 * sum(succeeded(r, criterion) for r in group) / n,
             ended_early=100.0 * sum(bool(r["early_termination"]) for r in group) / n,
             fell=100.0 * sum(bool(r["fell"]) for r in group) / n))
@@ -116,7 +118,7 @@ def split_by(records: Sequence[Mapping], expression: str, criterion: Criterion, 
 
 def split_markdown(cell: str, groups: Sequence[SplitGroup], expression: str, criterion: Criterion) -> str:
     lines = [f"{cell}, by {expression}:", "",
-             f"| {expression} | episodes | {criterion.name} | ended early | of them by a fall |", "|" + " --- |" * 5]
+             f"| {expression} | episodes | {criterion.name} | ended early | ended by a fall |", "|" + " --- |" * 5]
     for g in groups:
         lines.append(f"| {g.low:.3g}-{g.high:.3g} | {g.episodes} | {g.success:.1f}% | {g.ended_early:.1f}% "
                      f"| {g.fell:.1f}% |")
