@@ -215,14 +215,44 @@ def test_push_contacts_meter_the_robot_bodies_on_the_object_and_split_rows_by_he
     robot_bodies = {model.body(b).name for b in range(1, model.nbody)} - {"object"}
     assert contacts.impulse and set(contacts.impulse) <= robot_bodies
     assert all(value > 0 for value in contacts.impulse.values())
+    touched = ~np.isnan(contacts.contact_height)
+    assert touched.any()  # a contact lands between the floor and the object's top
+    assert np.all(contacts.contact_height[touched] > 0)
+    assert np.all(contacts.contact_height[touched] < contacts.object_heights[touched] + 0.01)
+    teacher = ("teacher", str(REPO / "assets/pretrained/go1/teacher/policy.pt"))
+    pushed = pushed_objects(config, "go1", "id", "cuboid", 2, 1, walker, policy=teacher)
+    assert [r["final_position_error"] for r in pushed.records] != [r["final_position_error"] for r in contacts.records]
 
     made_up = PushContacts(records=[{"final_position_error": e} for e in (0.05, 0.3, 0.1)],
                            object_heights=np.array([0.1, 0.2, 0.4]), impulse=Counter(base=3.0, FL_calf=1.0),
-                           base_depth=0.05)
+                           base_depth=0.05, contact_height=np.array([0.05, np.nan, 0.3]))
     text = report(made_up, height=0.3, distance=0.15)  # underside 0.25 m: rows 1 and 2 below it
     assert "| base | 75.0% |" in text and "| FL_calf | 25.0% |" in text
     assert "| below 0.250 m | 2 | 50.0% |" in text and "| at or above it | 1 | 100.0% |" in text
     assert "| below 0.150 m | 1 | 100.0% |" in report(made_up, height=0.3, distance=0.15, split=0.15)
+
+
+def test_contact_height_table_groups_rows_as_failure_modes_does_with_the_pushes_height_on_the_object():
+    from collections import Counter
+
+    import numpy as np
+
+    from quadpush.benchmarks.push_contacts import PushContacts, contact_height_table
+    from quadpush.paper.scoring import Criterion
+
+    def record(radius, half_height, error, early):
+        return {"radius": radius, "half_height": half_height, "final_position_error": error,
+                "final_yaw_error": 0.0, "early_termination": early, "fell": False}
+
+    # slenderness 0.5, 2.0, 1.0, 3.0: the squat pair is rows 0 and 2, the slender pair rows 1 and 3
+    records = [record(0.2, 0.1, 0.05, False), record(0.1, 0.2, 0.5, True),
+               record(0.2, 0.2, 0.05, False), record(0.1, 0.3, 0.05, False)]
+    contacts = PushContacts(records=records, object_heights=np.array([0.2, 0.4, 0.4, 0.6]), impulse=Counter(),
+                            base_depth=0.0, contact_height=np.array([0.1, 0.3, 0.1, np.nan]))
+    lines = contact_height_table(contacts, "half_height/radius", Criterion("C1", 0.15, 180.0),
+                                 bins=2).splitlines()
+    assert lines[2] == "| 0.5-1 | 2 | 0.38 | 0.100 m | 100.0% | 0.0% |"  # (0.1/0.2 + 0.1/0.4) / 2
+    assert lines[3] == "| 2-3 | 2 | 0.75 | 0.300 m | 50.0% | 50.0% |"  # the untouched row is left out
 
 
 def test_yaw_drift_table_reads_each_time_from_running_episodes_only():
