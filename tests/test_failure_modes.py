@@ -66,6 +66,10 @@ def test_split_groups_episodes_by_a_ratio_of_variant_columns():
     assert (tall.low, tall.high, tall.success, tall.ended_early, tall.fell) == (1.0, 1.0, 0.0, 100.0, 50.0)
     with pytest.raises(ValueError, match="no column 'height'"):
         variant_value(records[0], "height/radius")
+    assert variant_value({"friction": 0.5, "half_height": 0.3, "radius": 0.2}, "friction*half_height/radius") == pytest.approx(0.75)
+    assert variant_value({"a": 8.0, "b": 2.0, "c": 4.0}, "a/b*c") == pytest.approx(16.0)  # left to right
+    with pytest.raises(ValueError, match="columns joined by"):
+        variant_value(records[0], "radius*")
 
 
 def test_main_splits_the_cells_its_pattern_selects(tmp_path, capsys):

@@ -9,7 +9,8 @@ minus the object's initial yaw, from the variant columns of the record).
     python -m quadpush.paper.failure_modes results/eval --criterion C1
     python -m quadpush.paper.failure_modes results/eval --cell 'go1/teacher/id/cylinder' --split half_height/radius
 
-`--split COLUMN` (a variant column of the records, or a ratio `A/B` of two) sorts each
+`--split COLUMN` (a variant column of the records, or columns joined by `*` and `/`, read
+left to right: `half_height/radius`, `friction*half_height/radius`) sorts each
 cell's episodes by that value into `--bins` groups of equal size and prints, per group,
 the success rate, the share of episodes that ended early and the share that ended by
 the robot falling (part of the first): which objects
@@ -21,6 +22,7 @@ from __future__ import annotations
 import argparse
 import fnmatch
 import math
+import re
 import statistics
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -87,15 +89,19 @@ class SplitGroup:
 
 
 def variant_value(record: Mapping, expression: str) -> float:
-    """A record's column ("radius") or the ratio of two ("half_height/radius")."""
-    names = expression.split("/")
-    if len(names) > 2 or not all(names):
-        raise ValueError(f"{expression!r}: give a column or a ratio of two columns, A/B")
+    """A record's column ("radius") or a product and quotient of columns, read left to right
+    ("half_height/radius", "friction*half_height/radius")."""
+    tokens = re.split(r"([*/])", expression)
+    names = tokens[::2]
+    if not all(names):
+        raise ValueError(f"{expression!r}: give a column, or columns joined by * and /, A/B")
     missing = [n for n in names if n not in record]
     if missing:
         raise ValueError(f"no column {missing[0]!r} in the records; they have {sorted(record)}")
-    values = [float(record[n]) for n in names]
-    return values[0] if len(values) == 1 else values[0] / values[1]
+    value = float(record[names[0]])
+    for operator, name in zip(tokens[1::2], names[1:]):
+        value = value * float(record[name]) if operator == "*" else value / float(record[name])
+    return value
 
 
 def split_by(records: Sequence[Mapping], expression: str, criterion: Criterion, bins: int = 4) -> list[SplitGroup]:
@@ -148,7 +154,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--criterion", default="C1", help="a criterion of config.yaml's evaluation.criteria")
     parser.add_argument("--config", type=Path, default=Path("config.yaml"))
     parser.add_argument("--cell", default="*", help="cells to read, a pattern over robot/policy/suite/family")
-    parser.add_argument("--split", metavar="COLUMN", help="split each cell by a variant column or a ratio A/B")
+    parser.add_argument("--split", metavar="COLUMN", help="split each cell by a variant column, or columns joined by * and / (A/B, A*B/C)")
     parser.add_argument("--bins", type=int, default=4, help="groups of --split")
     args = parser.parse_args(argv)
     try:
