@@ -12,7 +12,7 @@ height walking free at the push speed, the height of its base colliders' undersi
 share of the robot-object contact impulse each robot body carries, and the share of objects
 ending within the criterion's distance, split by whether the object's top is below that
 underside (only the legs can push those). Two walkers that track equally well can differ
-here (docs/walkers.md, "ANYmal-C's walker from scratch on one GPU"). `--split COLUMN|A/B`
+here (docs/walkers.md, "ANYmal-C's walker from scratch on one GPU"). `--split COLUMN`
 adds the rows in `--bins` groups of a variant value (as `quadpush.paper.failure_modes
 --split` groups them), each with the impulse-weighted height of the contacts over the
 object's height: whether slender objects are pushed high, where a push tips them. On the
@@ -37,7 +37,7 @@ from quadpush.benchmarks.reference_pushers import (PUSH_SPEED, add_suite_argumen
 from quadpush.benchmarks.reward_replay import record_rollout
 from quadpush.envs.pushing import PushingEnv
 from quadpush.evaluation.pushing_eval import load_policy, shipped_walker
-from quadpush.paper.failure_modes import split_by, variant_value
+from quadpush.paper.failure_modes import split_by
 from quadpush.paper.scoring import Criterion
 from quadpush.training.walker import walker_env as locomotion_env
 
@@ -179,19 +179,15 @@ def report(contacts: PushContacts, height: float, distance: float, split: float 
 
 
 def contact_height_table(contacts: PushContacts, expression: str, criterion: Criterion, bins: int = 4) -> str:
-    """Markdown: the rows in `bins` groups of `expression` (failure_modes' groups), each with
-    its mean contact height over the object's height, success and early endings."""
-    order = np.argsort([variant_value(r, expression) for r in contacts.records], kind="stable")
+    """Markdown: the rows in failure_modes' `bins` groups of `expression`, each with its mean
+    contact height over the object's height, success and early endings."""
     lines = [f"| {expression} | rows | contact height / object height | contact height | {criterion.name} "
              "| ended early |", "|" + " --- |" * 6]
-    for i in range(bins):
-        part = order[i * len(order) // bins:(i + 1) * len(order) // bins]
-        if not len(part):
-            continue
-        group = split_by([contacts.records[row] for row in part], expression, criterion, bins=1)[0]
-        height = contacts.contact_height[part]
+    for group in split_by(contacts.records, expression, criterion, bins):
+        rows = np.array(group.rows)
+        height = contacts.contact_height[rows]
         touched = ~np.isnan(height)
-        share = (f"{np.mean(height[touched] / contacts.object_heights[part][touched]):.2f}"
+        share = (f"{np.mean(height[touched] / contacts.object_heights[rows][touched]):.2f}"
                  if touched.any() else "-")
         metres = f"{np.mean(height[touched]):.3f} m" if touched.any() else "-"
         lines.append(f"| {group.low:.3g}-{group.high:.3g} | {group.episodes} | {share} | {metres} "
@@ -207,7 +203,8 @@ def main(argv: Sequence[str] | None = None) -> None:
                              "to compare two walkers on the same rows")
     parser.add_argument("--policy", nargs=2, metavar=("KIND", "PATH"),
                         help="teacher|student and its policy.pt, pushing instead of the scripted pusher")
-    parser.add_argument("--split", metavar="COLUMN|A/B", help="also group the rows by this variant value")
+    parser.add_argument("--split", metavar="COLUMN", help="also group the rows by this variant value: a column, "
+                        "or columns joined by * and / (A/B, A*B/C), as failure_modes reads it")
     parser.add_argument("--bins", type=int, default=4, help="groups of --split")
     args, config, criterion = parse_suite_arguments(parser, argv)
     walker = args.walker or shipped_walker(args.robot)

@@ -86,6 +86,7 @@ class SplitGroup:
     success: float
     ended_early: float
     fell: float
+    rows: tuple[int, ...]  # the group's indices into the records split
 
 
 def variant_value(record: Mapping, expression: str) -> float:
@@ -106,19 +107,19 @@ def variant_value(record: Mapping, expression: str) -> float:
 
 def split_by(records: Sequence[Mapping], expression: str, criterion: Criterion, bins: int = 4) -> list[SplitGroup]:
     """`records` sorted by `variant_value` into `bins` groups of (nearly) equal size."""
-    ranked = sorted(records, key=lambda r: variant_value(r, expression))
-    values = [variant_value(r, expression) for r in ranked]
+    values = [variant_value(r, expression) for r in records]
+    order = sorted(range(len(records)), key=values.__getitem__)
     groups = []
     for i in range(bins):
-        first, end = i * len(ranked) // bins, (i + 1) * len(ranked) // bins
-        if first == end:
+        rows = tuple(order[i * len(order) // bins:(i + 1) * len(order) // bins])
+        if not rows:
             continue
-        group, n = ranked[first:end], end - first
+        group, n = [records[row] for row in rows], len(rows)
         groups.append(SplitGroup(
-            low=values[first], high=values[end - 1], episodes=n,
+            low=values[rows[0]], high=values[rows[-1]], episodes=n,
             success=100.0 * sum(succeeded(r, criterion) for r in group) / n,
             ended_early=100.0 * sum(bool(r["early_termination"]) for r in group) / n,
-            fell=100.0 * sum(bool(r["fell"]) for r in group) / n))
+            fell=100.0 * sum(bool(r["fell"]) for r in group) / n, rows=rows))
     return groups
 
 
