@@ -1,7 +1,9 @@
 """The benchmarks at tiny scale on the MuJoCo C backend: throughput breakdown, push stability,
-reference pushers, reward replay and ranking, kernel reproduction, update cost."""
+reference pushers, reward replay and ranking, kernel reproduction, update cost, tip or slide."""
 
 from __future__ import annotations
+
+import dataclasses
 
 import pytest
 import torch
@@ -271,8 +273,6 @@ def test_yaw_drift_table_reads_each_time_from_running_episodes_only():
 
 
 def test_yaw_drift_goal_yaw_at_object_changes_only_the_goal_yaw():
-    import dataclasses
-
     from quadpush.benchmarks.yaw_drift import goal_yaw_at_object
     from quadpush.objects.variants import sample_variant_table
 
@@ -299,3 +299,35 @@ def test_eval_cell_scores_records_as_table3_and_writes_them_where_failure_modes_
     path = cell_records_path(tmp_path, "go1", "teacher", "cuboid")
     write_records(records, path)
     assert cell_files(tmp_path) == [path]
+
+
+def _cylinder_row(radius: float, half_height: float, friction: float):
+    from quadpush.objects.variants import sample_variant_table
+
+    config = load_config(REPO / "config.yaml")
+    row = sample_variant_table(config["objects"], "go1", "id", "cylinder", 1, 0)[0]
+    return dataclasses.replace(row, radius=radius, half_height=half_height, friction=friction, cx=0.0, cy=0.0, cz=0.0)
+
+
+@pytest.mark.parametrize("rule, tips", [("max", True), ("own", False)])
+def test_tip_or_slide_tips_a_cylinder_the_floor_grips_and_slides_it_on_its_own_friction(rule, tips):
+    from quadpush.benchmarks.tip_or_slide import push_until_moved
+
+    # lever (a - c_x) / h = 0.15 / 0.25 = 0.6: below the floor's 1.0, above the object's 0.4
+    row = _cylinder_row(radius=0.15, half_height=0.15, friction=0.4)
+    outcome = push_until_moved(row, rule, height=0.25, ramp_s=0.1, tilt=0.1, slide=0.02, timestep=0.005)
+    assert outcome.lever_ratio == pytest.approx(0.6)
+    assert outcome.friction == (1.0 if rule == "max" else 0.4)
+    assert outcome.tipped is tips and outcome.predicted_tip is tips
+
+
+def test_tip_or_slide_caps_the_push_at_the_object_top_and_slides_a_squat_cylinder_under_both_rules():
+    from quadpush.benchmarks.tip_or_slide import push_until_moved, summary_rows
+
+    row = _cylinder_row(radius=0.28, half_height=0.10, friction=0.6)  # 0.20 m high, pushed at its top
+    outcomes = [push_until_moved(row, rule, height=0.5, ramp_s=0.1, tilt=0.1, slide=0.02, timestep=0.005)
+                for rule in ("max", "own")]
+    assert [o.lever_ratio for o in outcomes] == [pytest.approx(1.4)] * 2
+    assert not any(o.tipped or o.predicted_tip for o in outcomes)
+    assert summary_rows(outcomes) == ["| max | 1 | 0 (0.0%) | 0 (0.0%) | 100.0% |",
+                                      "| own | 1 | 0 (0.0%) | 0 (0.0%) | 100.0% |"]

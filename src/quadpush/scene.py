@@ -130,3 +130,13 @@ def build_scene(
     if not visual:
         spec.discard_visual()
     return spec
+
+
+def object_scene(variant: ObjectVariant, timestep: float = 0.005, object_friction: str = "max") -> mujoco.MjSpec:
+    """The object alone on build_scene's floor, its contacts under the same friction rule:
+    for probing how an object answers a push without a robot in the way."""
+    spec = mujoco.MjSpec()
+    spec.option.timestep = timestep
+    _add_floor(spec)
+    add_object(spec, variant, name=OBJECT_BODY, contact_priority=_object_contact_priority(spec, object_friction))
+    return spec
