@@ -2,7 +2,8 @@
 and MujocoBackend's sparse Jacobian (a speed choice) gives what the dense one gives.
 
 A Go1 starts standing 0.45 m behind its object and trots into it open loop, in a batch
-of a box world and a cylinder world; both backends get the same state and controls.
+of a box world and a cylinder world; both backends get the same state and controls, under
+each `simulation.object_friction` rule.
 """
 
 from __future__ import annotations
@@ -85,16 +86,18 @@ def _push(backend: PhysicsBackend, objects: ObjectBatch) -> torch.Tensor:
     return torch.stack(states)
 
 
-def _scene() -> tuple[mujoco.MjModel, ObjectBatch]:
+def _scene(object_friction: str = "own") -> tuple[mujoco.MjModel, ObjectBatch]:
     box = sample_variant_table(OBJECTS, "go1", "id", "cuboid", 8, 0)[0]
     cylinder = sample_variant_table(OBJECTS, "go1", "id", "cylinder", 8, 0)[0]
-    return build_scene("go1", box, visual=False).compile(), batch_from_variants([box, cylinder])
+    model = build_scene("go1", box, visual=False, object_friction=object_friction).compile()
+    return model, batch_from_variants([box, cylinder])
 
 
-@pytest.fixture(scope="module")
-def trajectories() -> dict[str, torch.Tensor]:
-    """(STEPS + 1, 2, nq) qpos of each backend, float64."""
-    model, objects = _scene()
+@pytest.fixture(scope="module", params=["max", "own"])
+def trajectories(request) -> dict[str, torch.Tensor]:
+    """(STEPS + 1, 2, nq) qpos of each backend, float64, under each object-friction rule
+    (under "own" the object's geom priority decides its contacts' friction on both)."""
+    model, objects = _scene(request.param)
     # MujocoBackend.set_objects leaves bvh_aabb as compiled, and MuJoCo C's midphase culls
     # against it: the cylinder collider, compiled as a 1 mm point, would never touch
     # anything. MuJoCo Warp has no midphase (and rejects the flag).

@@ -15,9 +15,9 @@ row); under `own` it is the row's. Prints, per rule, how many rows tip first in
 simulation and by that forecast, and how often the two agree; `--out FILE` writes one
 line per row and rule.
 
-The default ramp, m g in 0.1 s, is a push that loads the object within a walking step. A
-slower one lets MuJoCo's soft contacts creep: with 2 s, objects slide at about 0.9 of
-mu m g and the forecast overstates the tipping (docs/benchmarks.md, "Tip or slide").
+The default ramp, m g in 0.1 s, stands for a push that loads the object within a walking
+step. The outcome depends on it: with 2 s, the objects slid under `max` at a median 0.88
+m g, below the floor's 1.0, and few tipped first (docs/benchmarks.md, "Tip or slide").
 
 Go1's teacher pushes its ID cylinders with its trunk at 0.20-0.24 m (docs/training_log.md,
 "Twenty-third step"), hence the example's 0.22.
