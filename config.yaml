@@ -23,14 +23,15 @@ simulation:
   # the physics: retrain the walkers and policies with it.
   # solver_iterations: 10
   # ls_iterations: 10
-  # Which friction the object's contacts take (default "max", which every shipped policy
-  # trained under): MuJoCo's rule, the larger coefficient of the two geoms, so the floor's
-  # 1.0 governs the object's sliding and the sampled object friction (ID 0.4-0.8) acts only
-  # where it exceeds the other geom's (OOD-Physics rows above 1.0; robot links of 0.6).
-  # "own" gives the object's colliders contact priority: every contact of the object takes
-  # its own coefficient, as the friction ranges below mean. It changes the physics:
-  # retrain the pushing policies with it (docs/modelling.md, "Simulation").
-  # object_friction: own
+  # Which friction the object's contacts take. "own" (used since 2026-12-23): the object's
+  # colliders have contact priority, so every contact of the object takes its own sampled
+  # coefficient, as the friction ranges below mean (and as a ground of 1.0 multiplied with
+  # the object's gives in IsaacLab). "max" is MuJoCo's rule, the larger coefficient of the
+  # two geoms: the floor's 1.0 then governs the object's sliding whatever its friction, and
+  # a push at a Go1's trunk height tips half of its ID cylinders before sliding them
+  # (python -m quadpush.benchmarks.tip_or_slide). Every shipped pushing policy was trained
+  # under "max" (docs/modelling.md, "Simulation").
+  object_friction: own
 
 # Objects: procedural families, suites and their variant tables.
 objects:
