@@ -1,11 +1,14 @@
 """Row-by-row comparison of two evaluations (quadpush.paper.paired) on hand-built records."""
 
+import dataclasses
 import math
 from pathlib import Path
 
 import pytest
 
-from quadpush.evaluation.pushing_eval import read_records
+from quadpush.config import load_config
+from quadpush.evaluation.pushing_eval import read_records, write_records
+from quadpush.objects.variants import sample_variant_table
 from quadpush.paper.paired import main, mcnemar_exact, paired_count
 from quadpush.paper.scoring import Criterion
 
@@ -13,9 +16,12 @@ C1 = Criterion("C1", 0.15, 15.0)
 REPO = Path(__file__).resolve().parents[1]
 
 
+VARIANTS = sample_variant_table(load_config(REPO / "config.yaml")["objects"], "go1", "id", "cylinder", 4, 0)
+
+
 def row(index: int, position: float, early: bool = False) -> dict:
-    return {"robot": "go1", "suite": "id", "family": "cylinder", "index": index, "kind": "cylinder", "mass": 2.0,
-            "friction": 0.5, "radius": 0.2, "hx": 0.0, "final_position_error": position,
+    """A record of variant `index`: its table row plus the outcome."""
+    return {**dataclasses.asdict(VARIANTS[index]), "final_position_error": position,
             "final_yaw_error": math.radians(5.0), "early_termination": early}
 
 
@@ -37,18 +43,14 @@ def test_paired_count_counts_the_rows_each_evaluation_alone_wins():
 def test_paired_count_refuses_evaluations_of_different_rows():
     with pytest.raises(ValueError, match="2 and 1 rows"):
         paired_count([row(0, 0.05), row(1, 0.05)], [row(0, 0.05)], C1)
-    other = dict(row(0, 0.05), friction=0.7)
+    other = dict(row(0, 0.05), goal_yaw=1.0)
     with pytest.raises(ValueError, match="row 0 differs"):
         paired_count([row(0, 0.05)], [other], C1)
 
 
 def test_main_prints_one_line_per_criterion_of_the_config(tmp_path, capsys):
     path = tmp_path / "records.csv"
-    header = ("robot,suite,family,index,seed,kind,hx,hy,hz,radius,half_height,prototype,scale,mass,friction,cx,cy,cz,"
-              "yaw,robot_x,robot_y,robot_yaw,goal_x,goal_y,goal_yaw,final_position_error,final_yaw_error,fell,"
-              "early_termination,steps,episode_s")
-    line = "go1,id,cylinder,0,7,cylinder,0,0,0,0.2,0.15,,0,2.0,0.5,0,0,0,0,0,0,0,1,0,0,0.05,0.01,False,False,200,20.0"
-    path.write_text(f"{header}\n{line}\n")
+    write_records([dict(row(0, 0.05), fell=False, steps=200, episode_s=20.0)], path)
     assert read_records(path)[0]["early_termination"] is False
     main([str(path), str(path), "--config", str(REPO / "config.yaml")])
     assert capsys.readouterr().out.splitlines() == [

@@ -40,7 +40,6 @@ from quadpush.objects.variants import ObjectVariant, sample_variant_table
 from quadpush.scene import FLOOR_FRICTION, OBJECT_BODY, object_scene
 
 RULES = ("max", "own")
-GRAVITY = 9.81
 
 
 @dataclass(frozen=True)
@@ -69,14 +68,19 @@ def sliding_friction(row: ObjectVariant, rule: str) -> float:
     return max(row.friction, FLOOR_FRICTION) if rule == "max" else row.friction
 
 
+def push_height(row: ObjectVariant, height: float) -> float:
+    """The push's height above the floor, capped at the object's top."""
+    return min(height, object_height(row))
+
+
 def lever_ratio(row: ObjectVariant, height: float) -> float:
-    """(a - c_x) / h, with h capped at the object's top."""
-    return (half_extent(row) - row.cx) / min(height, object_height(row))
+    """(a - c_x) / h: the push over m g that lifts the object about its far bottom edge."""
+    return (half_extent(row) - row.cx) / push_height(row, height)
 
 
-def bottom_point(data: mujoco.MjData, body: int, bottom_local: np.ndarray) -> np.ndarray:
-    """The centre of the object's base in the world: it slides, but barely moves when the object tips."""
-    return data.xpos[body] + data.xmat[body].reshape(3, 3) @ bottom_local
+def world_point(data: mujoco.MjData, body: int, local: np.ndarray) -> np.ndarray:
+    """A point fixed in the body's frame, in world coordinates."""
+    return data.xpos[body] + data.xmat[body].reshape(3, 3) @ local
 
 
 def push_until_moved(row: ObjectVariant, rule: str, height: float, ramp_s: float, tilt: float, slide: float,
@@ -88,15 +92,15 @@ def push_until_moved(row: ObjectVariant, rule: str, height: float, ramp_s: float
     mujoco.mj_forward(model, data)
     for _ in range(int(0.5 / timestep)):  # settle on the floor first
         mujoco.mj_step(model, data)
-    bottom_local = np.array([0.0, 0.0, -object_height(row) / 2.0])  # body frame: centre origin
-    start = bottom_point(data, body, bottom_local)
-    h = min(height, object_height(row))
-    point_local = np.array([-half_extent(row), 0.0, h - object_height(row) / 2.0])
-    weight = row.mass * GRAVITY
+    # body frame, origin at the centre: the base's centre slides, and barely moves when the object tips
+    bottom_local = np.array([0.0, 0.0, -object_height(row) / 2.0])
+    start = world_point(data, body, bottom_local)
+    point_local = np.array([-half_extent(row), 0.0, push_height(row, height) - object_height(row) / 2.0])
+    weight = row.mass * -model.opt.gravity[2]
     ratio, tipped = 0.0, False
     for step in range(int(3.0 * ramp_s / timestep)):
         ratio = step * timestep / ramp_s
-        point = data.xpos[body] + data.xmat[body].reshape(3, 3) @ point_local
+        point = world_point(data, body, point_local)
         force = np.array([ratio * weight, 0.0, 0.0])
         data.xfrc_applied[body, :3] = force
         data.xfrc_applied[body, 3:] = np.cross(point - data.xipos[body], force)
@@ -105,7 +109,7 @@ def push_until_moved(row: ObjectVariant, rule: str, height: float, ramp_s: float
         if math.acos(up) > tilt:
             tipped = True
             break
-        if np.linalg.norm((bottom_point(data, body, bottom_local) - start)[:2]) > slide:
+        if np.linalg.norm((world_point(data, body, bottom_local) - start)[:2]) > slide:
             break
     mu = sliding_friction(row, rule)
     lever = lever_ratio(row, height)

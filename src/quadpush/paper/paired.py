@@ -2,7 +2,7 @@
 
     python -m quadpush.paper.paired BEFORE/records.csv AFTER/records.csv
 
-Both files must hold the same rows (robot, suite, family and index, same object), as two
+Both files must hold the same rows (every variant-table column equal), as two
 policies, checkpoints or physics settings evaluated on one cell do. Only the rows where
 the two disagree carry information about which is better: under the null hypothesis that
 neither is, each such row is a fair coin, so the two-sided exact p-value is the binomial
@@ -18,9 +18,8 @@ from dataclasses import dataclass
 
 from quadpush.config import load_config
 from quadpush.evaluation.pushing_eval import read_records
+from quadpush.objects.variants import COLUMNS
 from quadpush.paper.scoring import Criterion, criteria_from_config, succeeded
-
-ROW_KEYS = ("robot", "suite", "family", "index", "kind", "mass", "friction", "radius", "hx")
 
 
 @dataclass(frozen=True)
@@ -55,7 +54,7 @@ def check_same_rows(before: Sequence[Mapping], after: Sequence[Mapping]) -> None
     if len(before) != len(after):
         raise ValueError(f"the evaluations hold {len(before)} and {len(after)} rows")
     for a, b in zip(before, after):
-        if any(a[k] != b[k] for k in ROW_KEYS):
+        if any(a[k] != b[k] for k in COLUMNS):
             raise ValueError(f"row {a['index']} differs between the evaluations: not the same cell's rows")
 
 
