@@ -240,6 +240,10 @@ pushing:
     save_interval: 50
     hidden_dims: [256, 128, 64]
     init_noise_std: 0.5
+    # Optional floor on the action noise (rsl-rl's GaussianDistribution std_range): PPO shrinks
+    # the noise as it converges, and a policy that has stopped exploring stops finding new
+    # pushes (Spot's teacher twice, docs/training_log.md). Absent: no floor.
+    # min_noise_std: 0.15
     learning_rate: 1.0e-3
     entropy_coef: 0.005
     num_learning_epochs: 5

@@ -14,6 +14,9 @@ from rsl_rl.env import VecEnv
 from rsl_rl.runners import OnPolicyRunner
 from tensordict import TensorDict
 
+from quadpush.cli import apply_overrides
+from quadpush.config import load_config
+from quadpush.training.pushing import roa_runner_config
 from quadpush.training.roa import (
     ROAActor,
     ROAPPO,
@@ -23,6 +26,8 @@ from quadpush.training.roa import (
     regularization_coef,
     regularization_loss,
 )
+
+from snakemake_helpers import REPO
 
 POLICY_DIM, PRIVILEGED_DIM, ACTION_DIM, STATE_DIM = 71, 10, 3, 8
 ITERATIONS, EVERY = 25, 5
@@ -213,6 +218,22 @@ def test_latent_mode_selects_which_encoder_drives_the_action() -> None:
     assert not torch.allclose(teacher, student)
     with pytest.raises(ValueError, match="latent_mode"):
         actor.latent_mode = "expert"
+
+
+@pytest.mark.parametrize(("floor", "expected"), [(None, 0.01), (0.2, 0.2)])
+def test_min_noise_std_floors_the_action_noise(floor: float | None, expected: float) -> None:
+    """config.yaml's pushing section as the workflow builds it: under pushing.train.min_noise_std
+    a std parameter that PPO has shrunk below the floor still samples with the floor's noise."""
+    overrides = [] if floor is None else [f"pushing.train.min_noise_std={floor}"]
+    actor_cfg = dict(roa_runner_config(apply_overrides(load_config(REPO / "config.yaml"), overrides)["pushing"],
+                                       student_only=False)["actor"])
+    del actor_cfg["class_name"]
+    obs = ToyEnv().get_observations()
+    actor = ROAActor(obs, {"actor": ["policy", "privileged"]}, "actor", ACTION_DIM, **actor_cfg)
+    with torch.no_grad():
+        actor.distribution.std_param.fill_(0.01)
+        actor(obs, stochastic_output=True)
+    assert torch.allclose(actor.output_std, torch.full_like(actor.output_std, expected))
 
 
 @pytest.mark.parametrize(("iteration", "expected"), [(0, 0.0), (3000, 0.0), (6500, 0.05), (10000, 0.1), (20000, 0.1)])

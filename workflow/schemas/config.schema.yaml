@@ -19,6 +19,8 @@ $defs:
       save_interval: {type: integer, minimum: 1}
       hidden_dims: {type: array, items: {type: integer, minimum: 1}, minItems: 1}
       init_noise_std: {type: number, exclusiveMinimum: 0}
+      # Optional floor on the action noise (rsl-rl's GaussianDistribution std_range); absent: none.
+      min_noise_std: {type: number, exclusiveMinimum: 0}
       learning_rate: {type: number, exclusiveMinimum: 0}
       entropy_coef: {type: number, minimum: 0}
       num_learning_epochs: {type: integer, minimum: 1}

@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 
 def runner_config(train: dict[str, Any], obs_groups: dict[str, list[str]], actor: dict[str, Any] | None = None,
                   critic: dict[str, Any] | None = None, algorithm: dict[str, Any] | None = None) -> dict[str, Any]:
     """The `train_cfg` dict of OnPolicyRunner; `actor`/`critic`/`algorithm` override the MLP/PPO defaults."""
+    distribution = {"class_name": "GaussianDistribution", "init_std": train["init_noise_std"], "std_type": "scalar"}
+    if "min_noise_std" in train:  # a floor the library clamps the noise to: PPO cannot shrink it below
+        distribution["std_range"] = [train["min_noise_std"], math.inf]
     mlp = {"class_name": "MLPModel", "hidden_dims": list(train["hidden_dims"]), "activation": "elu",
            "obs_normalization": True}
     return {
@@ -30,7 +34,6 @@ def runner_config(train: dict[str, Any], obs_groups: dict[str, list[str]], actor
             "value_loss_coef": 1.0,
             "max_grad_norm": 1.0,
         },
-        "actor": actor or {**mlp, "distribution_cfg": {"class_name": "GaussianDistribution",
-                                                       "init_std": train["init_noise_std"], "std_type": "scalar"}},
+        "actor": actor or {**mlp, "distribution_cfg": distribution},
         "critic": critic or dict(mlp),
     }
