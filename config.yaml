@@ -5,6 +5,12 @@
 # Robots to run. Names are registry keys (src/quadpush/robots/registry.py).
 robots: [go1, anymal_c, spot]
 
+# Processes per training job (walker, teacher, student). Above 1, each job runs under
+# torchrun, one process per GPU of one host (cuda:0..N-1 with backend warp; gloo on the
+# CPU), splits its num_envs worlds between them and holds N of Snakemake's `gpu`
+# resource. Changing it reruns nothing (README, "Training on a GPU, a cluster, several GPUs").
+training_processes: 1
+
 # Simulation settings shared by every stage.
 simulation:
   # "primitive" fits capsules/boxes to mesh colliders (fast, used for training);

@@ -1,6 +1,7 @@
 """Distributed training (torchrun, gloo on the CPU): the same samples per iteration as one
 process, distinct worlds per rank, identical parameters on every rank after the updates,
-and only rank 0 checkpointing; the reward guard runs before any rank resumes."""
+and only rank 0 checkpointing; the reward guard runs before any rank resumes; Snakemake's
+walker rule launches its job in `training_processes` ranks."""
 
 import json
 import shutil
@@ -9,7 +10,14 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
 import torch
+
+from quadpush.cli import apply_overrides
+from quadpush.config import load_config
+from quadpush.rule_params import walker_params
+from quadpush.training.launch import run_job
+from snakemake_helpers import REPO, read_repo_config, snakemake, write_config
 
 WORKER = Path(__file__).with_name("distributed_worker.py")
 
@@ -57,3 +65,25 @@ def test_a_run_under_another_reward_is_set_aside_before_any_rank_resumes(tmp_pat
         assert torch.equal(value, ranks[1]["actor"][name]), name
     assert json.loads((tmp_path / "train.old-1" / "reward.json").read_text()) == reward
     assert sorted(p.name for p in (tmp_path / "train").glob("model_*.pt")) == ["model_0.pt", "model_1.pt"]
+
+
+def test_the_walker_rule_trains_in_training_processes_ranks(tmp_path):
+    write_config(tmp_path, read_repo_config())
+    snakemake(tmp_path, "results/walkers/go1/policy.pt", "--configfile", str(REPO / "workflow/smoke.yaml"),
+              "--config", "training_processes=2", 'walker={"retrain": ["go1"]}')
+    out = tmp_path / "results/walkers/go1"
+    log = (tmp_path / "results/logs/walkers/go1.log").read_text()
+    assert "go1 walker: 8 envs on mujoco" in log  # smoke.yaml's 16 worlds, half per rank
+    assert json.loads((out / "job.json").read_text())["kwargs"]["threads"] == 1  # --cores 1, at least 1 each
+    assert sorted(p.name for p in (out / "train").glob("model_*.pt")) == ["model_0.pt", "model_1.pt"]
+    assert torch.jit.load(str(out / "policy.pt"))(torch.zeros(1, 48)).shape == (1, 12)
+
+
+def test_a_failed_rank_fails_the_job_naming_its_log(tmp_path):
+    config = apply_overrides(load_config(REPO / "config.yaml"), ["walker.train.num_envs=15"])
+    kwargs = dict(robot_name="go1", walker_cfg=walker_params(config, "go1"), sim_cfg=config["simulation"],
+                  out_dir=str(tmp_path / "walker"), threads=2)
+    log = tmp_path / "walker.log"
+    with pytest.raises(RuntimeError, match="walker training in 2 processes exited with status 1; rank 0's log is"):
+        run_job("walker", kwargs, processes=2, log_path=log)
+    assert "num_envs 15 is not divisible by the 2 processes" in log.read_text()

@@ -18,9 +18,9 @@ from snakemake_helpers import REPO
 RETRAIN_ALL = ['walker={"retrain": ["go1", "anymal_c", "spot"]}', 'pushing={"retrain": ["go1", "anymal_c", "spot"]}']
 
 
-def _dry_run(profile: str) -> str:
+def _dry_run(profile: str, *args: str, config: tuple[str, ...] = ()) -> str:
     cmd = [sys.executable, "-m", "snakemake", "--workflow-profile", f"workflow/profiles/{profile}", "-n", "--forceall",
-           "table3", "--config", *RETRAIN_ALL]
+           "table3", *args, "--config", *RETRAIN_ALL, *config]
     result = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True)
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
     return result.stdout
@@ -45,6 +45,16 @@ def test_local_profiles_dry_run(profile):
     out = _dry_run(profile)
     training = _job_resources(out, "walker") + _job_resources(out, "pushing_policy")
     assert len(training) == 9 and all(("gpu=1" in r) == (profile == "gpu") for r in training)
+
+
+@pytest.mark.parametrize("profile", ["gpu", "slurm"])
+def test_training_processes_ask_for_as_many_gpus(profile):
+    # The gpu profile's host has one GPU unless --resources says more (Snakemake caps a
+    # job's resources at the host's); a cluster has no such cap.
+    out = _dry_run(profile, *(["--resources", "gpu=4"] if profile == "gpu" else []), config=("training_processes=4",))
+    training = _job_resources(out, "walker") + _job_resources(out, "pushing_policy")
+    assert len(training) == 9 and all("gpu=4" in r and "training_processes=4" in r for r in training)
+    assert all("gpu=1" in r for r in _job_resources(out, "walker_report"))  # one process each
 
 
 def test_gpu_profile_configures_the_warp_backend_on_cuda():

@@ -61,6 +61,12 @@ def test_pushing_reward_edit_retrains_the_trained_policies_only(workdir):
     assert PAPER <= changed
 
 
+def test_training_processes_edit_reruns_nothing(workdir):
+    # An execution choice, like --cores: a resource of the training rules, not a param;
+    # only the archive, which records the resolved config, is packed again.
+    assert _after_edit(workdir, lambda c: c.update(training_processes=2)) == {"results/archive/quadpush-artifacts.tar.gz"}
+
+
 def test_object_range_edit_reruns_the_affected_suites(workdir):
     changed = _after_edit(workdir, lambda c: c["objects"]["families"]["cuboid"]["ood_physics"].update(mass=[0.4, 8.0]))
     upstream = changed - _paper_only(changed)

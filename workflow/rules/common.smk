@@ -11,6 +11,9 @@ UNSEEN_FAMILIES = rule_params.unseen_families(config)
 PRETRAINED = f"{workflow.basedir}/assets/pretrained"
 # GPU rules hold one `gpu` resource when the backend is MuJoCo Warp (use --resources gpu=N).
 GPU_JOB = 1 if config["simulation"]["backend"] == "warp" else 0
+# Processes per training job (torchrun ranks, one GPU each); a resource, not a param, so
+# that changing it reruns nothing (README, "Training on several GPUs").
+TRAINING_PROCESSES = config.get("training_processes", 1)
 # What every trained policy stage writes (and what a shipped one holds).
 POLICY_FILES = ("policy.pt", "checkpoint.pt", "metrics.csv")
 POLICIES = config["evaluation"]["policies"]

@@ -28,7 +28,8 @@ if TRAIN_PUSHING:
             robot="|".join(TRAIN_PUSHING),
         threads: workflow.cores
         resources:
-            gpu=GPU_JOB,
+            gpu=GPU_JOB * TRAINING_PROCESSES,
+            training_processes=TRAINING_PROCESSES,
         params:
             code=rule_params.source_hash("pushing"),
             cfg=lambda wc: rule_params.pushing_params(config, wc.robot),

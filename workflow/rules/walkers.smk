@@ -22,7 +22,8 @@ if TRAIN_WALKERS:
             robot="|".join(TRAIN_WALKERS),
         threads: workflow.cores
         resources:
-            gpu=GPU_JOB,
+            gpu=GPU_JOB * TRAINING_PROCESSES,
+            training_processes=TRAINING_PROCESSES,
         params:
             code=rule_params.source_hash("walker"),
             walker=lambda wc: rule_params.walker_params(config, wc.robot),

@@ -60,6 +60,7 @@ $defs:
       ood_geometry: {$ref: "#/$defs/range_map"}
       ood_physics: {$ref: "#/$defs/range_map"}
 properties:
+  training_processes: {type: integer, minimum: 1}
   robots:
     type: array
     minItems: 1

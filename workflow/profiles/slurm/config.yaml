@@ -18,15 +18,13 @@ set-threads:
   walker_report: 8
   evaluate: 8
 set-resources:
-  walker:
+  walker:  # gpu: the rule asks for training_processes GPUs (config.yaml)
     slurm_partition: "gpu"
-    gpu: 1
     cpus_per_task: 16
     runtime: 120
     mem_mb: 64000
   pushing_policy:
     slurm_partition: "gpu"
-    gpu: 1
     cpus_per_task: 16
     runtime: 240
     mem_mb: 64000
