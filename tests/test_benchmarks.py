@@ -1,8 +1,10 @@
 """The benchmarks at tiny scale on the MuJoCo C backend: throughput breakdown, push stability,
-reference pushers, reward replay and ranking, kernel reproduction, update cost, tip or slide."""
+reference pushers, reward replay and ranking, kernel reproduction, update cost, tip or slide,
+training scaling over torchrun processes."""
 
 from __future__ import annotations
 
+import csv
 import dataclasses
 
 import pytest
@@ -331,3 +333,29 @@ def test_tip_or_slide_caps_the_push_at_the_object_top_and_slides_a_squat_cylinde
     assert not any(o.tipped or o.predicted_tip for o in outcomes)
     assert summary_rows(outcomes) == ["| max | 1 | 0 (0.0%) | 0 (0.0%) | 100.0% |",
                                       "| own | 1 | 0 (0.0%) | 0 (0.0%) | 100.0% |"]
+
+
+def test_training_scaling_trains_each_count_through_the_cli_and_reads_every_ranks_samples(tmp_path, capsys):
+    from quadpush.benchmarks import training_scaling
+
+    training_scaling.main(["walker", "go1", "--processes", "1", "2", "--iterations", "4", "--skip", "1",
+                           "--weak", "--config", str(REPO / "config.yaml"), "--out", str(tmp_path),
+                           "--set", "walker.train.num_envs=8", "--set", "walker.train.num_steps_per_env=4",
+                           "--set", "walker.train.hidden_dims=[16]"])
+    rows = capsys.readouterr().out.strip().splitlines()
+    assert rows[0] == "| processes | samples/s | speed-up | efficiency |"
+    assert rows[2].startswith("| 1 | ") and rows[2].endswith(" | 1.00x | 100% |") and rows[3].startswith("| 2 | ")
+    # --weak: 8 worlds per rank, 16 in all; the log of rank 0 says its share
+    assert "go1 walker: 8 envs" in (tmp_path / "p2" / "train-walker.log").read_text()
+    with open(tmp_path / "p2" / "metrics.csv") as f:
+        fps = [float(row["Perf/total_fps"]) for row in csv.DictReader(f)]
+    assert training_scaling.samples_per_second(tmp_path / "p2" / "metrics.csv", 1) == sorted(fps[1:])[1]  # of 3
+    with pytest.raises(SystemExit, match="exists: give a new --out"):
+        training_scaling.main(["walker", "go1", "--processes", "1", "--iterations", "3", "--out", str(tmp_path)])
+
+
+def test_training_scaling_table_gives_speed_up_and_efficiency_over_the_first_count():
+    from quadpush.benchmarks.training_scaling import scaling_table
+
+    table = scaling_table([(1, 1000.0), (2, 1800.0), (4, 2000.0)]).splitlines()
+    assert table[2:] == ["| 1 | 1,000 | 1.00x | 100% |", "| 2 | 1,800 | 1.80x | 90% |", "| 4 | 2,000 | 2.00x | 50% |"]

@@ -12,6 +12,7 @@ alone logs, checkpoints and exports. On CUDA rsl-rl sets up NCCL itself; on the 
 from __future__ import annotations
 
 import os
+import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -40,6 +41,12 @@ class Rank:
 
     def seed(self, seed: int) -> int:
         return seed + 1000 * self.rank
+
+
+def torchrun_command(processes: int) -> list[str]:
+    """The start of a command line that runs `processes` ranks on this host (append `-m
+    module args`); `--standalone` picks a free port, so several launches do not collide."""
+    return [sys.executable, "-m", "torch.distributed.run", "--standalone", "--nproc_per_node", str(processes)]
 
 
 def current_rank() -> Rank:

@@ -9,8 +9,7 @@ and launches
 whose ranks each call the same training function with the same arguments;
 `quadpush.training.distributed` then gives each rank its share of the worlds, its own seed
 and device (cuda:LOCAL_RANK), and leaves logging and checkpoints to rank 0. The job's
-cores are split between the ranks. `--standalone` picks a free port, so that several
-jobs on one host do not collide.
+cores are split between the ranks.
 """
 
 from __future__ import annotations
@@ -21,7 +20,7 @@ import sys
 from pathlib import Path
 
 from quadpush.logs import job_logging
-from quadpush.training.distributed import current_rank
+from quadpush.training.distributed import current_rank, torchrun_command
 
 
 def _trainer(stage: str):
@@ -47,8 +46,7 @@ def run_job(stage: str, kwargs: dict, processes: int, log_path: str | Path) -> N
     job_file.parent.mkdir(parents=True, exist_ok=True)
     ranks_kwargs = {**kwargs, "threads": max(1, kwargs.get("threads", 1) // processes)}
     job_file.write_text(json.dumps({"stage": stage, "kwargs": ranks_kwargs, "log": str(log_path)}, indent=1))
-    command = [sys.executable, "-m", "torch.distributed.run", "--standalone", "--nproc_per_node", str(processes),
-               "-m", "quadpush.training.launch", str(job_file)]
+    command = [*torchrun_command(processes), "-m", "quadpush.training.launch", str(job_file)]
     status = subprocess.run(command).returncode
     if status:
         raise RuntimeError(f"{stage} training in {processes} processes exited with status {status}; "
