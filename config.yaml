@@ -35,8 +35,9 @@ simulation:
   # the object's gives in IsaacLab). "max" is MuJoCo's rule, the larger coefficient of the
   # two geoms: the floor's 1.0 then governs the object's sliding whatever its friction, and
   # a push at a Go1's trunk height tips half of its ID cylinders before sliding them
-  # (python -m quadpush.benchmarks.tip_or_slide). Every shipped pushing policy was trained
-  # under "max" (docs/modelling.md, "Simulation").
+  # (python -m quadpush.benchmarks.tip_or_slide). Go1's and ANYmal-C's shipped pushing
+  # policies trained under "max"; Spot's teacher's last 461 iterations and its student
+  # under "own" (docs/modelling.md, "Simulation").
   object_friction: own
 
 # Objects: procedural families, suites and their variant tables.
