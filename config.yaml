@@ -249,8 +249,9 @@ pushing:
     init_noise_std: 0.5
     # Optional floor on the action noise (rsl-rl's GaussianDistribution std_range): PPO shrinks
     # the noise as it converges, and a policy that has stopped exploring stops finding new
-    # pushes (Spot's teacher twice, docs/training_log.md). Absent: no floor. At 0.15 for
-    # Spot's teacher's last 257 iterations it left its ID C1 level (twenty-sixth step).
+    # pushes (Spot's teacher twice, docs/training_log.md). Absent: no floor. At 0.15, Spot's
+    # teacher resumed from iteration 1242 was level after 257 iterations and well above after
+    # 418 (ID C1 53.2% / 39.4% against 32.0% / 26.2%; docs/training_log.md, twenty-sixth step).
     # min_noise_std: 0.15
     learning_rate: 1.0e-3
     entropy_coef: 0.005
