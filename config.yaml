@@ -252,8 +252,9 @@ pushing:
     # pushes (Spot's teacher twice, docs/training_log.md). Absent: no floor. At 0.15, Spot's
     # teacher resumed from iteration 1242 was level after 257 iterations and well above after
     # 418 (ID C1 53.2% / 39.4% against 32.0% / 26.2%; docs/training_log.md, twenty-sixth step),
-    # and after 750 (iteration 1992) reached 92.8% / 83.0% (twenty-ninth step); shipped with
-    # its student, both trained under `--set pushing.train.min_noise_std=0.15`.
+    # after 750 (iteration 1992) 92.8% / 83.0% (twenty-ninth step), and after 1,157
+    # (iteration 2399) 98.4% / 88.4% (thirtieth step); shipped with its student, both
+    # trained under `--set pushing.train.min_noise_std=0.15`.
     # Left unset here: Go1's and ANYmal-C's policies trained without it, and it holds for all robots.
     # min_noise_std: 0.15
     learning_rate: 1.0e-3
