@@ -359,3 +359,37 @@ def test_training_scaling_table_gives_speed_up_and_efficiency_over_the_first_cou
 
     table = scaling_table([(1, 1000.0), (2, 1800.0), (4, 2000.0)]).splitlines()
     assert table[2:] == ["| 1 | 1,000 | 1.00x | 100% |", "| 2 | 1,800 | 1.80x | 90% |", "| 4 | 2,000 | 2.00x | 50% |"]
+
+
+def test_physics_kernels_sums_each_kernels_time_per_physics_step_slowest_first():
+    from quadpush.benchmarks.physics_kernels import kernel_times
+
+    rows = kernel_times([("solve", 2.0), ("collide", 1.0), ("solve", 4.0), ("integrate", 0.5)], physics_steps=2)
+    assert [(r.name, r.ms_per_step, r.launches_per_step) for r in rows] == [
+        ("solve", 3.0, 1.0), ("collide", 0.5, 0.5), ("integrate", 0.25, 0.5)]
+
+
+def test_physics_kernels_solver_settings_become_config_overrides_and_malformed_ones_are_refused():
+    import argparse
+
+    from quadpush.benchmarks.physics_kernels import solver_overrides
+
+    assert solver_overrides("model") == []
+    assert solver_overrides("10/50") == ["simulation.solver_iterations=10", "simulation.ls_iterations=50"]
+    for bad in ("10", "10/x", "fast"):
+        with pytest.raises(argparse.ArgumentTypeError):
+            solver_overrides(bad)
+
+
+def test_physics_kernels_profiles_the_training_env_on_warps_cpu_device(monkeypatch, capsys):
+    from quadpush.benchmarks import physics_kernels
+
+    monkeypatch.chdir(REPO)  # the shipped walker and teacher are read from the repository root
+    physics_kernels.main(["--robot", "go1", "--worlds", "2", "--device", "cpu", "--solver", "model",
+                          "--warm", "1", "--steps", "1", "--profile-steps", "2"])
+    rows = [line for line in capsys.readouterr().out.splitlines() if line.startswith("| go1 |")]
+    assert len(rows) == 1
+    row = [cell.strip() for cell in rows[0].strip("|").split("|")]
+    assert row[:3] == ["go1", "2", "model"] and float(row[3]) > 0.0 and row[4] == "1.00x"
+    newton_mean, newton_max = (float(x) for x in row[7].split("/"))
+    assert 1.0 <= newton_mean <= newton_max <= 100.0  # Menagerie's cap; kernel timing records CUDA only
