@@ -3,6 +3,8 @@
     python -m quadpush.benchmarks.eval_cell --robot go1 --family cuboid --rows 500 --threads 2
     python -m quadpush.benchmarks.eval_cell --robot go1 --policy teacher assets/pretrained/go1/teacher/policy.pt \
         --threads 1 --records DIR
+    python -m quadpush.benchmarks.eval_cell --robot go1 --policy teacher assets/pretrained/go1/teacher/policy.pt \
+        --threads 1 --records DIR --set simulation.solver_iterations=10
 
 Rolls `--rows` ID variants out exactly as the `evaluate` rule does (quadpush.evaluation.
 pushing_eval). Without `--policy` the high-level command is a constant forward push, so
@@ -11,7 +13,9 @@ walker is used either way. Prints the cell's seconds, episodes that ended early,
 physics share of the time; with `--policy`, also its successes under each of config.yaml's
 criteria, so a candidate policy can be scored on Table III's ID rows before it ships.
 `--records DIR` writes the episodes to DIR/<robot>/<kind>/id/<family>/records.csv, the
-layout `python -m quadpush.paper.failure_modes DIR` reads.
+layout `python -m quadpush.paper.failure_modes DIR` reads. `--set KEY=VALUE` overrides
+config.yaml as the CLI's does, so a cell can be scored under other physics too (compare
+the records row by row with `python -m quadpush.paper.paired`).
 """
 
 from __future__ import annotations
@@ -25,6 +29,7 @@ import torch
 
 from quadpush import rule_params
 from quadpush.benchmarks.sim_throughput import accumulate_seconds
+from quadpush.cli import apply_overrides
 from quadpush.config import load_config
 from quadpush.evaluation.pushing_eval import load_policy, rollout_rows, shipped_walker, walker_env, write_records
 from quadpush.objects.variants import sample_variant_table
@@ -53,10 +58,11 @@ def main() -> None:
     parser.add_argument("--walker", help="walker policy.pt (default: the robot's shipped walker)")
     parser.add_argument("--policy", nargs=2, metavar=("KIND", "PATH"), help="teacher|student and its policy.pt")
     parser.add_argument("--records", metavar="DIR", help="write the episodes under DIR (with --policy)")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override config.yaml")
     args = parser.parse_args()
     if args.records and not args.policy:
         parser.error("--records needs --policy")
-    config = load_config(args.config)
+    config = apply_overrides(load_config(args.config), args.set)
     cfg = rule_params.evaluation_params(config, args.robot)
     torch_threads("mujoco", args.threads)
     rows = sample_variant_table(config["objects"], args.robot, "id", args.family, args.rows, config["simulation"]["seed"])

@@ -31,7 +31,6 @@ import torch
 
 from quadpush.cli import apply_overrides
 from quadpush.config import load_config
-from quadpush.evaluation.pushing_eval import load_policy, shipped_walker
 from quadpush.training.pushing import pushing_env
 
 
@@ -81,8 +80,12 @@ def profile_setting(config: dict, robot: str, worlds: int, setting: str, args: a
     import warp as wp
 
     cfg = apply_overrides(config, [*args.set, *solver_overrides(setting)])
-    env = pushing_env(robot, args.walker or shipped_walker(robot), cfg, worlds, threads=1, device=args.device)
-    policy = load_policy("teacher", args.teacher or f"assets/pretrained/{robot}/teacher/policy.pt", env.device)
+    env = pushing_env(robot, args.walker or f"assets/pretrained/{robot}/walker/policy.pt", cfg, worlds, threads=1,
+                      device=args.device)
+    # Loaded here, not through quadpush.evaluation, whose MCAP writer the GPU machine need not have.
+    teacher = torch.jit.load(args.teacher or f"assets/pretrained/{robot}/teacher/policy.pt", map_location=env.device)
+    teacher.eval().reset()
+    policy = lambda obs: teacher(obs["policy"], obs["privileged"])  # noqa: E731
     sync = torch.cuda.synchronize if env.device.type == "cuda" else lambda: None
     obs = env.get_observations()
     with torch.inference_mode():
