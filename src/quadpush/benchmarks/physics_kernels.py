@@ -1,6 +1,6 @@
 """Where a pushing step's GPU time goes on MuJoCo Warp, in the states a shipped teacher pushes in.
 
-    python -m quadpush.benchmarks.physics_kernels --robot go1 --worlds 1024 --solver model 10/10
+    python -m quadpush.benchmarks.physics_kernels --robot go1 --worlds 1024 --solver model 10/50 10/10
 
 For each `--solver` setting (Newton / line-search iteration caps; "model" keeps the robot's
 own, Menagerie's 100 / 50) it builds the training environment (`quadpush.training.pushing.
@@ -31,6 +31,7 @@ import torch
 
 from quadpush.cli import apply_overrides
 from quadpush.config import load_config
+from quadpush.evaluation.pushing_eval import load_policy, shipped_walker
 from quadpush.training.pushing import pushing_env
 
 
@@ -80,12 +81,8 @@ def profile_setting(config: dict, robot: str, worlds: int, setting: str, args: a
     import warp as wp
 
     cfg = apply_overrides(config, [*args.set, *solver_overrides(setting)])
-    env = pushing_env(robot, args.walker or f"assets/pretrained/{robot}/walker/policy.pt", cfg, worlds, threads=1,
-                      device=args.device)
-    # Loaded here, not through quadpush.evaluation, whose MCAP writer the GPU machine need not have.
-    teacher = torch.jit.load(args.teacher or f"assets/pretrained/{robot}/teacher/policy.pt", map_location=env.device)
-    teacher.eval().reset()
-    policy = lambda obs: teacher(obs["policy"], obs["privileged"])  # noqa: E731
+    env = pushing_env(robot, args.walker or shipped_walker(robot), cfg, worlds, threads=1, device=args.device)
+    policy = load_policy("teacher", args.teacher or f"assets/pretrained/{robot}/teacher/policy.pt", env.device)
     sync = torch.cuda.synchronize if env.device.type == "cuda" else lambda: None
     obs = env.get_observations()
     with torch.inference_mode():
@@ -144,7 +141,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--config", default="config.yaml")
     parser.add_argument("--robot", default="go1")
     parser.add_argument("--worlds", type=int, default=1024)
-    parser.add_argument("--solver", nargs="+", default=["model", "10/10"], type=str)
+    parser.add_argument("--solver", nargs="+", default=["model", "10/50"])
     parser.add_argument("--walker", help="walker policy.pt (default: the robot's shipped walker)")
     parser.add_argument("--teacher", help="teacher policy.pt (default: the robot's shipped teacher)")
     parser.add_argument("--device", default="cuda:0")
