@@ -376,7 +376,10 @@ def test_physics_kernels_solver_settings_become_config_overrides_and_malformed_o
 
     assert solver_overrides("model") == []
     assert solver_overrides("10/50") == ["simulation.solver_iterations=10", "simulation.ls_iterations=50"]
-    for bad in ("10", "10/x", "fast"):
+    assert solver_overrides("cg,tol=1e-5") == ["simulation.solver=cg", "simulation.solver_tolerance=1.000e-05"]
+    assert solver_overrides("10/50,tol=0.0001") == [
+        "simulation.solver_iterations=10", "simulation.ls_iterations=50", "simulation.solver_tolerance=1.000e-04"]
+    for bad in ("10", "10/x", "fast", "tol=", "cg,fast", "model,cg"):
         with pytest.raises(argparse.ArgumentTypeError):
             solver_overrides(bad)
 
@@ -393,3 +396,4 @@ def test_physics_kernels_profiles_the_training_env_on_warps_cpu_device(monkeypat
     assert row[:3] == ["go1", "2", "model"] and float(row[3]) > 0.0 and row[4] == "1.00x"
     newton_mean, newton_max = (float(x) for x in row[7].split("/"))
     assert 1.0 <= newton_mean <= newton_max <= 100.0  # Menagerie's cap; kernel timing records CUDA only
+    assert 0.0 <= float(row[8].rstrip("%")) <= 100.0

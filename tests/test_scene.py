@@ -111,7 +111,7 @@ def test_locomotion_scene_without_visuals_is_small():
     assert len(scene_layout(bare, "trunk").foot_sensor_adr) == 4
 
 
-def test_solver_caps_from_config_reach_the_compiled_model_and_default_to_the_models_own():
+def test_solver_settings_from_config_reach_the_compiled_model_and_default_to_the_models_own():
     from quadpush.cli import apply_overrides
     from quadpush.config import load_config
     from quadpush.scene import physics_options
@@ -123,3 +123,8 @@ def test_solver_caps_from_config_reach_the_compiled_model_and_default_to_the_mod
     capped = build_scene("go1", visual=False, **physics_options(capped_cfg["simulation"])).compile()
     assert (capped.opt.iterations, capped.opt.ls_iterations) == (10, 8)
     assert capped.opt.timestep == default.opt.timestep == config["simulation"]["timestep"]
+    assert (default.opt.solver, default.opt.tolerance) == (mujoco.mjtSolver.mjSOL_NEWTON, 1e-8)
+    cg_cfg = apply_overrides(config, ["simulation.solver=cg", "simulation.solver_tolerance=1.0e-5"])
+    cg = build_scene("go1", visual=False, **physics_options(cg_cfg["simulation"])).compile()
+    assert (cg.opt.solver, cg.opt.tolerance) == (mujoco.mjtSolver.mjSOL_CG, 1e-5)
+    assert (cg.opt.iterations, cg.opt.ls_iterations) == (100, 50)

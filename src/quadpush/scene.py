@@ -73,10 +73,14 @@ def _add_primitive_pair(spec: mujoco.MjSpec, kind: str) -> None:
         setattr(other, attr, getattr(active, attr))
 
 
+SOLVERS = {"newton": mujoco.mjtSolver.mjSOL_NEWTON, "cg": mujoco.mjtSolver.mjSOL_CG}
+
+
 def physics_options(sim_cfg: dict) -> dict:
     """build_scene's physics arguments from config.simulation."""
     return {"colliders": sim_cfg["colliders"], "timestep": sim_cfg["timestep"],
             "solver_iterations": sim_cfg.get("solver_iterations"), "ls_iterations": sim_cfg.get("ls_iterations"),
+            "solver": sim_cfg.get("solver"), "solver_tolerance": sim_cfg.get("solver_tolerance"),
             "object_friction": sim_cfg.get("object_friction", "max")}
 
 
@@ -102,13 +106,17 @@ def build_scene(
     solver_iterations: int | None = None,
     ls_iterations: int | None = None,
     object_friction: str = "max",
+    solver: str | None = None,
+    solver_tolerance: float | None = None,
 ) -> mujoco.MjSpec:
     """The spec of one world: `robot` on a floor with `variant`'s object and a goal marker.
 
     Without a variant the scene is for locomotion: robot and floor only. Box and cylinder
     variants get the primitive pair; mesh variants their convex parts. `visual=False`
     drops what only rendering needs (MuJoCo C worlds are one model each: keep them small).
-    `solver_iterations` / `ls_iterations` cap the constraint solver (None: the model's own).
+    `solver_iterations` / `ls_iterations` cap the constraint solver, `solver` ("newton" or
+    "cg") picks its algorithm and `solver_tolerance` its convergence tolerance (None: the
+    model's own for each).
     `object_friction` says which friction the object's contacts take (_object_contact_priority).
     """
     spec = robot_spec(robot, colliders)
@@ -117,6 +125,10 @@ def build_scene(
         spec.option.iterations = solver_iterations
     if ls_iterations is not None:
         spec.option.ls_iterations = ls_iterations
+    if solver is not None:
+        spec.option.solver = SOLVERS[solver]
+    if solver_tolerance is not None:
+        spec.option.tolerance = solver_tolerance
     spec.visual.global_.offwidth = 1280
     spec.visual.global_.offheight = 720
     _add_floor(spec)

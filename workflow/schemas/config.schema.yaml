@@ -79,6 +79,8 @@ properties:
       seed: {type: integer, minimum: 0}
       solver_iterations: {type: [integer, "null"], minimum: 1}
       ls_iterations: {type: [integer, "null"], minimum: 1}
+      solver: {enum: [newton, cg, null]}
+      solver_tolerance: {type: [number, "null"], exclusiveMinimum: 0}
       object_friction: {enum: [max, own]}
   objects:
     type: object

@@ -1,9 +1,11 @@
 """Where a pushing step's GPU time goes on MuJoCo Warp, in the states a shipped teacher pushes in.
 
-    python -m quadpush.benchmarks.physics_kernels --robot go1 --worlds 1024 --solver model 10/50 10/10
+    python -m quadpush.benchmarks.physics_kernels --robot go1 --worlds 1024 --solver model 10/50 tol=1e-6 cg
 
-For each `--solver` setting (Newton / line-search iteration caps; "model" keeps the robot's
-own, Menagerie's 100 / 50) it builds the training environment (`quadpush.training.pushing.
+Each `--solver` setting is "model" (the robot's own solver: Menagerie's Newton, 100 / 50
+iterations, tolerance 1e-8) or comma-joined changes to it: "N/M" caps the Newton and
+line-search iterations, "tol=X" sets the convergence tolerance, "cg" or "newton" the
+algorithm (e.g. "cg", "10/50,tol=1e-6"). For each setting it builds the training environment (`quadpush.training.pushing.
 pushing_env`: worlds reset to random ID rows of both families, on the shipped walker) and
 drives it with the robot's shipped teacher for `--warm` high-level steps, so that the robots
 walk into their objects as they do in training. Then:
@@ -11,8 +13,9 @@ walk into their objects as they do in training. Then:
 - `--steps` high-level steps as the environment runs them (graph-captured physics), timed:
   ms per high-level step, the figure the settings compare by, and its ratio to the first;
 - `--profile-steps` physics steps run uncaptured under Warp's kernel timing: GPU ms per
-  physics step, Newton iterations per world (the mean, and the maximum, which every world
-  of a captured batch waits for), and the `--top` kernels by GPU time.
+  physics step, solver iterations per world (the mean, and the maximum, which every world
+  of a captured batch waits for), the share of world-steps that stopped at the iteration
+  cap rather than converged, and the `--top` kernels by GPU time.
 
 The teacher acts deterministically here, while training samples actions around it. Each
 setting builds its own model; a new line-search cap compiles its kernels anew.
@@ -43,14 +46,24 @@ class KernelTime:
 
 
 def solver_overrides(setting: str) -> list[str]:
-    """`--set` items of a `--solver` setting: "model", or "NEWTON/LINESEARCH" caps."""
+    """`--set` items of a `--solver` setting (module docstring)."""
     if setting == "model":
         return []
-    try:
-        newton, line_search = (int(part) for part in setting.split("/"))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"--solver takes 'model' or N/M, got {setting!r}") from None
-    return [f"simulation.solver_iterations={newton}", f"simulation.ls_iterations={line_search}"]
+    overrides = []
+    for change in setting.split(","):
+        try:
+            if change in ("cg", "newton"):
+                overrides.append(f"simulation.solver={change}")
+            elif change.startswith("tol="):
+                # YAML reads 1e-05 as a string; 1.0e-05 is a float
+                overrides.append(f"simulation.solver_tolerance={float(change[4:]):.3e}")
+            else:
+                newton, line_search = (int(part) for part in change.split("/"))
+                overrides += [f"simulation.solver_iterations={newton}", f"simulation.ls_iterations={line_search}"]
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f"--solver takes 'model' or comma-joined N/M, tol=X, cg, newton; got {setting!r}") from None
+    return overrides
 
 
 def kernel_times(activities: Iterable[tuple[str, float]], physics_steps: int) -> list[KernelTime]:
@@ -72,6 +85,7 @@ class SettingProfile:
     gpu_ms_per_physics_step: float
     newton_mean: float
     newton_max: float
+    at_cap: float  # share of world-steps whose solve stopped at the iteration cap
     kernels: list[KernelTime]
 
 
@@ -99,30 +113,33 @@ def profile_setting(config: dict, robot: str, worlds: int, setting: str, args: a
 
     backend = env.backend
     niter = wp.to_torch(backend.data.solver_niter)
-    means, maxima = [], []
+    cap = backend.model.opt.iterations
+    means, maxima, capped = [], [], []
     with wp.ScopedDevice(backend.data.qpos.device):  # kernel timing records CUDA activity only
         wp.timing_begin(cuda_filter=wp.TIMING_KERNEL)
         for _ in range(args.profile_steps):
             mjw.step(backend.model, backend.data)
             means.append(float(niter.float().mean()))
             maxima.append(float(niter.max()))
+            capped.append(float((niter >= cap).float().mean()))
         activities = [(r.name, r.elapsed) for r in wp.timing_end()]
     kernels = kernel_times(activities, args.profile_steps)
     return SettingProfile(setting, ms_per_high_level_step, 1e3 * int(early) / (args.steps * worlds),
                           sum(k.ms_per_step for k in kernels),
-                          statistics.mean(means), statistics.mean(maxima), kernels)
+                          statistics.mean(means), statistics.mean(maxima), statistics.mean(capped), kernels)
 
 
 def summary_table(robot: str, worlds: int, profiles: list[SettingProfile]) -> str:
     first = profiles[0].ms_per_high_level_step
     lines = ["| robot | worlds | solver | ms per high-level step | speed-up | early ends per 1,000 world-steps "
-             "| GPU ms per physics step (uncaptured) | Newton iterations, mean / max over worlds |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+             "| GPU ms per physics step (uncaptured) | solver iterations, mean / max over worlds "
+             "| world-steps at the cap |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for p in profiles:
         lines.append(f"| {robot} | {worlds} | {p.setting} | {p.ms_per_high_level_step:.1f} "
                      f"| {first / p.ms_per_high_level_step:.2f}x | {p.early_ends_per_1000:.1f} "
                      f"| {p.gpu_ms_per_physics_step:.3f} "
-                     f"| {p.newton_mean:.2f} / {p.newton_max:.1f} |")
+                     f"| {p.newton_mean:.2f} / {p.newton_max:.1f} | {p.at_cap:.2%} |")
     return "\n".join(lines)
 
 
