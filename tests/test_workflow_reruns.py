@@ -4,10 +4,13 @@
 from __future__ import annotations
 
 import shutil
+import subprocess
+import sys
 
 import pytest
 
-from snakemake_helpers import REPO, pending_after_edit, read_repo_config, snakemake, up_to_date_workdir, write_config
+from snakemake_helpers import (REPO, SNAKEFILE, pending_after_edit, read_repo_config, snakemake, up_to_date_workdir,
+                               write_config)
 
 ROBOTS = ("go1", "anymal_c", "spot")
 PAPER = {"paper/table3.md", "paper/table3.tex", "paper/table3.csv", "results/archive/quadpush-artifacts.tar.gz"}
@@ -144,3 +147,13 @@ def _rules_of(workdir, target: str = "walkers") -> dict[str, str]:
     rows = [line.split("\t") for line in out.splitlines() if "\t" in line]
     header = rows[0]
     return {row[header.index("output_file")]: row[header.index("rule")] for row in rows[1:]}
+
+
+def test_unlock_after_a_kill_runs_without_cores(tmp_path):
+    # Snakemake tells a user whose run was killed to run --unlock, which is typed without
+    # --cores; rules whose threads are every core must not need the count to parse.
+    write_config(tmp_path, read_repo_config())
+    cmd = [sys.executable, "-m", "snakemake", "-s", str(SNAKEFILE), "-d", str(tmp_path), "--unlock"]
+    result = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    assert "Unlocked working directory" in result.stdout + result.stderr

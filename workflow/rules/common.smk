@@ -19,6 +19,12 @@ POLICY_FILES = ("policy.pt", "checkpoint.pt", "metrics.csv")
 POLICIES = config["evaluation"]["policies"]
 
 
+def all_cores(wildcards):
+    """A job's threads: every core Snakemake was given. A function, read only when a job
+    is scheduled, so that commands given no --cores (--unlock after a kill) still run."""
+    return workflow.cores
+
+
 wildcard_constraints:
     robot="|".join(ROBOTS),
     suite="|".join((*PRIMITIVE_SUITES, UNSEEN_SUITE)),

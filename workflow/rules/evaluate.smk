@@ -19,7 +19,7 @@ rule evaluate:
         f"{LOGS}/eval/{{robot}}/{{policy}}/{{suite}}/{{family}}.log",
     benchmark:
         f"{BENCH}/eval/{{robot}}/{{policy}}/{{suite}}/{{family}}.tsv"
-    threads: workflow.cores
+    threads: all_cores
     params:
         code=rule_params.source_hash("evaluate"),
         cfg=lambda wc: rule_params.evaluation_params(config, wc.robot),

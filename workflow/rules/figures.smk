@@ -75,7 +75,7 @@ rule figure5:
         f"{LOGS}/paper/figure5.log",
     benchmark:
         f"{BENCH}/paper/figure5.tsv"
-    threads: workflow.cores
+    threads: all_cores
     params:
         code=rule_params.source_hash("figure5"),
         robot=FIGURE5_ROBOT,

@@ -26,7 +26,7 @@ if TRAIN_PUSHING:
             f"{BENCH}/pushing/{{robot}}_{{policy}}.tsv"
         wildcard_constraints:
             robot="|".join(TRAIN_PUSHING),
-        threads: workflow.cores
+        threads: all_cores
         resources:
             gpu=GPU_JOB * TRAINING_PROCESSES,
             training_processes=TRAINING_PROCESSES,

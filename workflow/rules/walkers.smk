@@ -20,7 +20,7 @@ if TRAIN_WALKERS:
             f"{BENCH}/walkers/{{robot}}.tsv"
         wildcard_constraints:
             robot="|".join(TRAIN_WALKERS),
-        threads: workflow.cores
+        threads: all_cores
         resources:
             gpu=GPU_JOB * TRAINING_PROCESSES,
             training_processes=TRAINING_PROCESSES,
@@ -61,7 +61,7 @@ rule walker_report:
         f"{LOGS}/walkers/{{robot}}_report.log",
     benchmark:
         f"{BENCH}/walkers/{{robot}}_report.tsv"
-    threads: workflow.cores
+    threads: all_cores
     resources:
         gpu=GPU_JOB,
     params:
