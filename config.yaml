@@ -31,6 +31,12 @@ simulation:
   # (docs/benchmarks.md, "What the caps do to the CPU evaluation"). Retrain with a cap.
   # solver_iterations: 10
   # ls_iterations: 50     # the model's own; 10 is what broke MuJoCo C above
+  # The solver's algorithm and tolerance, for both backends (default: the models' Newton
+  # and 1e-8; MuJoCo Warp solves to at least 1e-6 whatever is set). On the GPU neither
+  # pays: CG made Go1's pushing physics 4x slower, a tolerance of 1e-5 1.02x faster
+  # (H100, 4,096 worlds; docs/benchmarks.md, "Solver settings at paper scale").
+  # solver: newton        # or cg
+  # solver_tolerance: 1.0e-8   # YAML reads 1e-8 without the ".0" as a string
   # Which friction the object's contacts take. "own" (used since 2026-12-23): the object's
   # colliders have contact priority, so every contact of the object takes its own sampled
   # coefficient, as the friction ranges below mean (and as a ground of 1.0 multiplied with
