@@ -135,6 +135,22 @@ def test_contact_overflow_raises(scene):
         backend.step()
 
 
+def test_solves_stopped_at_the_iteration_caps_are_flagged_without_a_print_per_world(capfd):
+    import mujoco_warp as mjw
+
+    boxes = sample_variant_table(OBJECTS, "go1", "id", "cuboid", 1, 0)
+    model = build_scene("go1", boxes[0], visual=False, solver_iterations=1, ls_iterations=1).compile()
+    backend = WarpBackend(model, 2, GO1.base_body, SUBSTEPS, device="cpu")
+    backend.qpos[:, :19] = torch.from_numpy(standing_qpos(GO1)).float()
+    backend.qpos[:, 0] = -3.0
+    backend.qpos[:, 2] += 0.05  # dropped onto its feet: contacts a single iteration does not solve
+    for _ in range(3):
+        backend.step()
+    overflow = backend.data.overflow.numpy()
+    assert np.all(overflow & int(mjw.OverflowType.ITERATIONS))
+    assert "limit reached" not in capfd.readouterr().out
+
+
 def test_graph_replay_sees_objects_set_after_capture(scene):
     """The CUDA path captures step() once; later set_objects calls must reach the replay.
 

@@ -36,6 +36,10 @@ CAPACITY_OVERFLOW = (
     mjw.OverflowType.NEFC | mjw.OverflowType.NJMAX_NNZ | mjw.OverflowType.BROADPHASE
     | mjw.OverflowType.NARROWPHASE | mjw.OverflowType.CCD
 )
+# Solves stopped at an iteration cap. Their bits still land in d.overflow, but MuJoCo Warp
+# would also print two lines per world and physics step from inside its kernels: under a
+# cap (simulation.solver_iterations) that flooded a benchmark's output with millions.
+SOLVER_LIMITS = mjw.OverflowType.ITERATIONS | mjw.OverflowType.LS_ITERATIONS
 # Capacity per world. nconmax bounds broadphase candidate pairs and contacts, pooled
 # over all worlds (naconmax = nconmax * N); njmax bounds each world's constraint rows
 # (a foot contact is condim-6 elliptic: 6 rows; the object's are 3). Measured with a
@@ -68,6 +72,7 @@ class WarpBackend:
         batched = OBJECT_FIELDS if self.layout.has_primitive_pair else ()
         with wp.ScopedDevice(self._wp_device):
             self.model = mjw.put_model(model, batch_sizes={name: num_worlds for name in batched})
+            self.model.opt.warn_overflow = int(self.model.opt.warn_overflow) & ~int(SOLVER_LIMITS)
             self.data = mjw.make_data(
                 model, nworld=num_worlds,
                 nconmax=DEFAULT_NCONMAX if nconmax is None else nconmax,
