@@ -1,14 +1,15 @@
 """Where a pushing step's GPU time goes on MuJoCo Warp, in the states a shipped teacher pushes in.
 
-    python -m quadpush.benchmarks.physics_kernels --robot go1 --worlds 1024 --solver model 10/50 tol=1e-6 cg
+    python -m quadpush.benchmarks.physics_kernels --robot go1 --worlds 4096 --solver model 10/50 tol=1e-5 cg
 
 Each `--solver` setting is "model" (the robot's own solver: Menagerie's Newton, 100 / 50
-iterations, tolerance 1e-8) or comma-joined changes to it: "N/M" caps the Newton and
-line-search iterations, "tol=X" sets the convergence tolerance, "cg" or "newton" the
-algorithm (e.g. "cg", "10/50,tol=1e-6"). For each setting it builds the training environment (`quadpush.training.pushing.
-pushing_env`: worlds reset to random ID rows of both families, on the shipped walker) and
-drives it with the robot's shipped teacher for `--warm` high-level steps, so that the robots
-walk into their objects as they do in training. Then:
+iterations, tolerance 1e-8, which MuJoCo Warp raises to 1e-6) or comma-joined changes to
+it: "N/M" caps the Newton and line-search iterations, "tol=X" sets the convergence
+tolerance, "cg" or "newton" the algorithm (e.g. "cg", "10/50,tol=1e-5"). For each setting
+it builds the training environment (`quadpush.training.pushing.pushing_env`: worlds reset
+to random ID rows of both families, on the shipped walker) and drives it with the robot's
+shipped teacher for `--warm` high-level steps, so that the robots walk into their objects
+as they do in training. Then:
 
 - `--steps` high-level steps as the environment runs them (graph-captured physics), timed:
   ms per high-level step, the figure the settings compare by, and its ratio to the first;
@@ -18,7 +19,7 @@ walk into their objects as they do in training. Then:
   cap rather than converged, and the `--top` kernels by GPU time.
 
 The teacher acts deterministically here, while training samples actions around it. Each
-setting builds its own model; a new line-search cap compiles its kernels anew.
+setting builds its own model; a new line-search cap or algorithm compiles its kernels anew.
 """
 
 from __future__ import annotations
