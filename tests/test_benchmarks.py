@@ -379,6 +379,8 @@ def test_physics_kernels_solver_settings_become_config_overrides_and_malformed_o
     assert solver_overrides("cg,tol=1e-5") == ["simulation.solver=cg", "simulation.solver_tolerance=1.000e-05"]
     assert solver_overrides("10/50,tol=0.0001") == [
         "simulation.solver_iterations=10", "simulation.ls_iterations=50", "simulation.solver_tolerance=1.000e-04"]
+    assert solver_overrides("pyramidal,10/50") == [
+        "simulation.cone=pyramidal", "simulation.solver_iterations=10", "simulation.ls_iterations=50"]
     for bad in ("10", "10/x", "fast", "tol=", "cg,fast", "model,cg"):
         with pytest.raises(argparse.ArgumentTypeError):
             solver_overrides(bad)

@@ -128,3 +128,7 @@ def test_solver_settings_from_config_reach_the_compiled_model_and_default_to_the
     cg = build_scene("go1", visual=False, **physics_options(cg_cfg["simulation"])).compile()
     assert (cg.opt.solver, cg.opt.tolerance) == (mujoco.mjtSolver.mjSOL_CG, 1e-5)
     assert (cg.opt.iterations, cg.opt.ls_iterations) == (100, 50)
+    assert default.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC  # Menagerie's
+    pyramidal_cfg = apply_overrides(config, ["simulation.cone=pyramidal"])
+    pyramidal = build_scene("go1", visual=False, **physics_options(pyramidal_cfg["simulation"])).compile()
+    assert pyramidal.opt.cone == mujoco.mjtCone.mjCONE_PYRAMIDAL

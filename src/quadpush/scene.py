@@ -74,6 +74,7 @@ def _add_primitive_pair(spec: mujoco.MjSpec, kind: str) -> None:
 
 
 SOLVERS = {"newton": mujoco.mjtSolver.mjSOL_NEWTON, "cg": mujoco.mjtSolver.mjSOL_CG}
+CONES = {"elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC, "pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL}
 
 
 def physics_options(sim_cfg: dict) -> dict:
@@ -81,6 +82,7 @@ def physics_options(sim_cfg: dict) -> dict:
     return {"colliders": sim_cfg["colliders"], "timestep": sim_cfg["timestep"],
             "solver_iterations": sim_cfg.get("solver_iterations"), "ls_iterations": sim_cfg.get("ls_iterations"),
             "solver": sim_cfg.get("solver"), "solver_tolerance": sim_cfg.get("solver_tolerance"),
+            "cone": sim_cfg.get("cone"),
             "object_friction": sim_cfg.get("object_friction", "max")}
 
 
@@ -108,6 +110,7 @@ def build_scene(
     object_friction: str = "max",
     solver: str | None = None,
     solver_tolerance: float | None = None,
+    cone: str | None = None,
 ) -> mujoco.MjSpec:
     """The spec of one world: `robot` on a floor with `variant`'s object and a goal marker.
 
@@ -115,8 +118,8 @@ def build_scene(
     variants get the primitive pair; mesh variants their convex parts. `visual=False`
     drops what only rendering needs (MuJoCo C worlds are one model each: keep them small).
     `solver_iterations` / `ls_iterations` cap the constraint solver, `solver` ("newton" or
-    "cg") picks its algorithm and `solver_tolerance` its convergence tolerance (None: the
-    model's own for each).
+    "cg") picks its algorithm, `solver_tolerance` its convergence tolerance and `cone`
+    ("elliptic" or "pyramidal") the friction cones (None: the model's own for each).
     `object_friction` says which friction the object's contacts take (_object_contact_priority).
     """
     spec = robot_spec(robot, colliders)
@@ -129,6 +132,8 @@ def build_scene(
         spec.option.solver = SOLVERS[solver]
     if solver_tolerance is not None:
         spec.option.tolerance = solver_tolerance
+    if cone is not None:
+        spec.option.cone = CONES[cone]
     spec.visual.global_.offwidth = 1280
     spec.visual.global_.offheight = 720
     _add_floor(spec)

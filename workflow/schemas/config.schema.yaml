@@ -81,6 +81,7 @@ properties:
       ls_iterations: {type: [integer, "null"], minimum: 1}
       solver: {enum: [newton, cg, null]}
       solver_tolerance: {type: [number, "null"], exclusiveMinimum: 0}
+      cone: {enum: [elliptic, pyramidal, null]}
       object_friction: {enum: [max, own]}
   objects:
     type: object

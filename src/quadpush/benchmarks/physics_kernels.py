@@ -5,7 +5,8 @@
 Each `--solver` setting is "model" (the robot's own solver: Menagerie's Newton, 100 / 50
 iterations, tolerance 1e-8, which MuJoCo Warp raises to 1e-6) or comma-joined changes to
 it: "N/M" caps the Newton and line-search iterations, "tol=X" sets the convergence
-tolerance, "cg" or "newton" the algorithm (e.g. "cg", "10/50,tol=1e-5"). For each setting
+tolerance, "cg" or "newton" the algorithm, "pyramidal" or "elliptic" the friction cones
+(Menagerie's: elliptic), e.g. "cg", "10/50,tol=1e-5". For each setting
 it builds the training environment (`quadpush.training.pushing.pushing_env`: worlds reset
 to random ID rows of both families, on the shipped walker) and drives it with the robot's
 shipped teacher for `--warm` high-level steps, so that the robots walk into their objects
@@ -55,6 +56,8 @@ def solver_overrides(setting: str) -> list[str]:
         try:
             if change in ("cg", "newton"):
                 overrides.append(f"simulation.solver={change}")
+            elif change in ("pyramidal", "elliptic"):
+                overrides.append(f"simulation.cone={change}")
             elif change.startswith("tol="):
                 # YAML reads 1e-05 as a string; 1.0e-05 is a float
                 overrides.append(f"simulation.solver_tolerance={float(change[4:]):.3e}")
@@ -63,7 +66,8 @@ def solver_overrides(setting: str) -> list[str]:
                 overrides += [f"simulation.solver_iterations={newton}", f"simulation.ls_iterations={line_search}"]
         except ValueError:
             raise argparse.ArgumentTypeError(
-                f"--solver takes 'model' or comma-joined N/M, tol=X, cg, newton; got {setting!r}") from None
+                f"--solver takes 'model' or comma-joined N/M, tol=X, cg, newton, pyramidal, elliptic; "
+                f"got {setting!r}") from None
     return overrides
 
 
