@@ -25,10 +25,11 @@ simulation:
   # Optional caps on the constraint solver's Newton and line-search iterations, for both
   # backends (default: the Menagerie models' 100 and 50, which every shipped policy used).
   # On a GPU every world of a batch iterates as long as its slowest one, so a cap of 10/10
-  # made Go1 pushing physics 1.33x faster at 4,096 worlds. The caps change the physics, on
-  # MuJoCo C much more: under 10/10 nearly every Go1 and ANYmal-C evaluation episode ended
-  # early, and a Newton cap of 10 alone cost Go1's teacher 8-9 points of ID C1
-  # (docs/benchmarks.md, "What the caps do to the CPU evaluation"). Retrain with a cap.
+  # made Go1 pushing physics 1.33x faster at 4,096 worlds under random commands, and a
+  # Newton cap of 10 alone 1.15x in the states its teacher pushes in. The caps change the
+  # physics, on MuJoCo C much more: under 10/10 nearly every Go1 and ANYmal-C evaluation
+  # episode ended early, and a Newton cap of 10 alone cost Go1's teacher 8-9 points of ID
+  # C1 (docs/benchmarks.md, "What the caps do to the CPU evaluation"). Retrain with a cap.
   # solver_iterations: 10
   # ls_iterations: 50     # the model's own; 10 is what broke MuJoCo C above
   # The solver's algorithm and tolerance, for both backends (default: the models' Newton
