@@ -84,6 +84,24 @@ def test_a_failed_rank_fails_the_job_naming_its_log(tmp_path):
     kwargs = dict(robot_name="go1", walker_cfg=walker_params(config, "go1"), sim_cfg=config["simulation"],
                   out_dir=str(tmp_path / "walker"), threads=2)
     log = tmp_path / "walker.log"
-    with pytest.raises(RuntimeError, match="walker training in 2 processes exited with status 1; rank 0's log is"):
+    with pytest.raises(RuntimeError, match="walker training in 2 processes exited with status 1; the job's log is"):
         run_job("walker", kwargs, processes=2, log_path=log)
     assert "num_envs 15 is not divisible by the 2 processes" in log.read_text()
+
+
+def test_a_rank_other_than_0_writes_its_failure_to_the_jobs_log(tmp_path, monkeypatch):
+    # Whichever rank fails first ends the job, so rank 0 may never log the error itself.
+    from quadpush.training import launch
+
+    config = apply_overrides(load_config(REPO / "config.yaml"), ["walker.train.num_envs=15"])
+    kwargs = dict(robot_name="go1", walker_cfg=walker_params(config, "go1"), sim_cfg=config["simulation"],
+                  out_dir=str(tmp_path / "walker"), threads=1)
+    log = tmp_path / "logs" / "walker.log"
+    job = tmp_path / "job.json"
+    job.write_text(json.dumps({"stage": "walker", "kwargs": kwargs, "log": str(log)}))
+    for name, value in (("RANK", "1"), ("LOCAL_RANK", "1"), ("WORLD_SIZE", "2")):
+        monkeypatch.setenv(name, value)
+    with pytest.raises(ValueError, match="not divisible"):
+        launch.main(str(job))
+    text = log.read_text()
+    assert text.startswith("rank 1 failed:") and "num_envs 15 is not divisible by the 2 processes" in text
