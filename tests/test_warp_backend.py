@@ -139,7 +139,8 @@ def test_solves_stopped_at_the_iteration_caps_are_flagged_without_a_print_per_wo
     import mujoco_warp as mjw
 
     boxes = sample_variant_table(OBJECTS, "go1", "id", "cuboid", 1, 0)
-    model = build_scene("go1", boxes[0], visual=False, solver_iterations=1, ls_iterations=1).compile()
+    model = build_scene("go1", boxes[0], visual=False,
+                        solver_options={"solver_iterations": 1, "ls_iterations": 1}).compile()
     backend = WarpBackend(model, 2, GO1.base_body, SUBSTEPS, device="cpu")
     backend.qpos[:, :19] = torch.from_numpy(standing_qpos(GO1)).float()
     backend.qpos[:, 0] = -3.0

@@ -7,6 +7,8 @@ Order matters to every later stage: the robot's free joint is the model's first 
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 import mujoco
 
 from quadpush.objects.decompose import Prototype
@@ -75,14 +77,21 @@ def _add_primitive_pair(spec: mujoco.MjSpec, kind: str) -> None:
 
 SOLVERS = {"newton": mujoco.mjtSolver.mjSOL_NEWTON, "cg": mujoco.mjtSolver.mjSOL_CG}
 CONES = {"elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC, "pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL}
+# The optional config.simulation keys that override the model's solver options: the
+# mjOption field each sets, and how its config value becomes that field's.
+SOLVER_OPTIONS = {
+    "solver_iterations": ("iterations", int),
+    "ls_iterations": ("ls_iterations", int),
+    "solver": ("solver", SOLVERS.__getitem__),
+    "solver_tolerance": ("tolerance", float),
+    "cone": ("cone", CONES.__getitem__),
+}
 
 
 def physics_options(sim_cfg: dict) -> dict:
     """build_scene's physics arguments from config.simulation."""
     return {"colliders": sim_cfg["colliders"], "timestep": sim_cfg["timestep"],
-            "solver_iterations": sim_cfg.get("solver_iterations"), "ls_iterations": sim_cfg.get("ls_iterations"),
-            "solver": sim_cfg.get("solver"), "solver_tolerance": sim_cfg.get("solver_tolerance"),
-            "cone": sim_cfg.get("cone"),
+            "solver_options": {key: sim_cfg[key] for key in SOLVER_OPTIONS if sim_cfg.get(key) is not None},
             "object_friction": sim_cfg.get("object_friction", "max")}
 
 
@@ -105,35 +114,23 @@ def build_scene(
     colliders: str = "primitive",
     timestep: float = 0.005,
     visual: bool = True,
-    solver_iterations: int | None = None,
-    ls_iterations: int | None = None,
+    solver_options: Mapping[str, object] | None = None,
     object_friction: str = "max",
-    solver: str | None = None,
-    solver_tolerance: float | None = None,
-    cone: str | None = None,
 ) -> mujoco.MjSpec:
     """The spec of one world: `robot` on a floor with `variant`'s object and a goal marker.
 
     Without a variant the scene is for locomotion: robot and floor only. Box and cylinder
     variants get the primitive pair; mesh variants their convex parts. `visual=False`
     drops what only rendering needs (MuJoCo C worlds are one model each: keep them small).
-    `solver_iterations` / `ls_iterations` cap the constraint solver, `solver` ("newton" or
-    "cg") picks its algorithm, `solver_tolerance` its convergence tolerance and `cone`
-    ("elliptic" or "pyramidal") the friction cones (None: the model's own for each).
+    `solver_options` overrides the model's solver options, keyed as config.simulation
+    keys them (SOLVER_OPTIONS: iteration caps, algorithm, tolerance, friction cones).
     `object_friction` says which friction the object's contacts take (_object_contact_priority).
     """
     spec = robot_spec(robot, colliders)
     spec.option.timestep = timestep
-    if solver_iterations is not None:
-        spec.option.iterations = solver_iterations
-    if ls_iterations is not None:
-        spec.option.ls_iterations = ls_iterations
-    if solver is not None:
-        spec.option.solver = SOLVERS[solver]
-    if solver_tolerance is not None:
-        spec.option.tolerance = solver_tolerance
-    if cone is not None:
-        spec.option.cone = CONES[cone]
+    for key, value in (solver_options or {}).items():
+        field, convert = SOLVER_OPTIONS[key]
+        setattr(spec.option, field, convert(value))
     spec.visual.global_.offwidth = 1280
     spec.visual.global_.offheight = 720
     _add_floor(spec)
