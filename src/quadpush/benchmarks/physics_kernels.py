@@ -37,6 +37,7 @@ import torch
 from quadpush.cli import apply_overrides
 from quadpush.config import load_config
 from quadpush.evaluation.pushing_eval import load_policy, shipped_walker
+from quadpush.scene import CONES, SOLVERS
 from quadpush.training.pushing import pushing_env
 
 
@@ -54,9 +55,9 @@ def solver_overrides(setting: str) -> list[str]:
     overrides = []
     for change in setting.split(","):
         try:
-            if change in ("cg", "newton"):
+            if change in SOLVERS:
                 overrides.append(f"simulation.solver={change}")
-            elif change in ("pyramidal", "elliptic"):
+            elif change in CONES:
                 overrides.append(f"simulation.cone={change}")
             elif change.startswith("tol="):
                 # YAML reads 1e-05 as a string; 1.0e-05 is a float
@@ -66,7 +67,7 @@ def solver_overrides(setting: str) -> list[str]:
                 overrides += [f"simulation.solver_iterations={newton}", f"simulation.ls_iterations={line_search}"]
         except ValueError:
             raise argparse.ArgumentTypeError(
-                f"--solver takes 'model' or comma-joined N/M, tol=X, cg, newton, pyramidal, elliptic; "
+                f"--solver takes 'model' or comma-joined N/M, tol=X, {', '.join([*SOLVERS, *CONES])}; "
                 f"got {setting!r}") from None
     return overrides
 
@@ -88,8 +89,8 @@ class SettingProfile:
     ms_per_high_level_step: float
     early_ends_per_1000: float  # episodes ended by a termination, per 1,000 world high-level steps
     gpu_ms_per_physics_step: float
-    newton_mean: float
-    newton_max: float
+    iterations_mean: float
+    iterations_max: float
     at_cap: float  # share of world-steps whose solve stopped at the iteration cap
     kernels: list[KernelTime]
 
@@ -144,7 +145,7 @@ def summary_table(robot: str, worlds: int, profiles: list[SettingProfile]) -> st
         lines.append(f"| {robot} | {worlds} | {p.setting} | {p.ms_per_high_level_step:.1f} "
                      f"| {first / p.ms_per_high_level_step:.2f}x | {p.early_ends_per_1000:.1f} "
                      f"| {p.gpu_ms_per_physics_step:.3f} "
-                     f"| {p.newton_mean:.2f} / {p.newton_max:.1f} | {p.at_cap:.2%} |")
+                     f"| {p.iterations_mean:.2f} / {p.iterations_max:.1f} | {p.at_cap:.2%} |")
     return "\n".join(lines)
 
 
