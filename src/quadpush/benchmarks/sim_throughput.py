@@ -80,9 +80,9 @@ def raw_warp(model: mujoco.MjModel, worlds: int, substeps: int, repeats: int) ->
     import mujoco_warp as mjw
     import warp as wp
 
-    from quadpush.sim.warp_backend import DEFAULT_NCONMAX, DEFAULT_NJMAX
+    from quadpush.sim.warp_backend import DEFAULT_NCONMAX, DEFAULT_NJMAX, put_model
 
-    m = mjw.put_model(model)
+    m = put_model(model)
     d = mjw.make_data(model, nworld=worlds, nconmax=DEFAULT_NCONMAX, njmax=DEFAULT_NJMAX)
     mjw.step(m, d)
     with wp.ScopedCapture() as capture:

@@ -51,6 +51,13 @@ DEFAULT_NCONMAX = 32
 DEFAULT_NJMAX = 128
 
 
+def put_model(model: mujoco.MjModel, batch_sizes: dict[str, int] | None = None) -> mjw.Model:
+    """`mjw.put_model` without the per-world prints of SOLVER_LIMITS (compiled into the kernels)."""
+    m = mjw.put_model(model, batch_sizes=batch_sizes)
+    m.opt.warn_overflow = int(m.opt.warn_overflow) & ~int(SOLVER_LIMITS)
+    return m
+
+
 class WarpBackend:
     """Batched MuJoCo Warp simulation behind the PhysicsBackend interface."""
 
@@ -71,8 +78,7 @@ class WarpBackend:
         self._wp_device = wp.get_device(device)
         batched = OBJECT_FIELDS if self.layout.has_primitive_pair else ()
         with wp.ScopedDevice(self._wp_device):
-            self.model = mjw.put_model(model, batch_sizes={name: num_worlds for name in batched})
-            self.model.opt.warn_overflow = int(self.model.opt.warn_overflow) & ~int(SOLVER_LIMITS)
+            self.model = put_model(model, batch_sizes={name: num_worlds for name in batched})
             self.data = mjw.make_data(
                 model, nworld=num_worlds,
                 nconmax=DEFAULT_NCONMAX if nconmax is None else nconmax,
