@@ -103,5 +103,6 @@ def test_a_rank_other_than_0_writes_its_failure_to_the_jobs_log(tmp_path, monkey
         monkeypatch.setenv(name, value)
     with pytest.raises(ValueError, match="not divisible"):
         launch.main(str(job))
-    text = log.read_text()
-    assert text.startswith("rank 1 failed:") and "num_envs 15 is not divisible by the 2 processes" in text
+    lines = log.read_text().splitlines()
+    assert "ERROR quadpush: job failed:" in lines[0]  # nothing else of rank 1's run
+    assert "ValueError: num_envs 15 is not divisible by the 2 processes" in lines

@@ -15,9 +15,9 @@ cores are split between the ranks.
 from __future__ import annotations
 
 import json
+import logging
 import subprocess
 import sys
-import traceback
 from pathlib import Path
 
 from quadpush.logs import job_logging
@@ -54,29 +54,15 @@ def run_job(stage: str, kwargs: dict, processes: int, log_path: str | Path) -> N
                            f"the job's log is {log_path}")
 
 
-def _record_failure(log_path: str, rank: int) -> None:
-    """Append a failed rank's traceback to the job's log. The first rank to fail ends the
-    job (torchrun stops the others), so rank 0 may never reach the error itself."""
-    Path(log_path).parent.mkdir(parents=True, exist_ok=True)
-    with open(log_path, "a") as log:
-        log.write(f"rank {rank} failed:\n{traceback.format_exc()}")
-
-
 def main(job_file: str) -> None:
-    """One rank of a job `run_job` launched; rank 0 logs to the job's log, the others write
-    only their failure there."""
+    """One rank of a job `run_job` launched. Rank 0 logs to the job's log; the others only
+    their failure: the first rank to fail ends the job (torchrun stops the others), so
+    rank 0 may never reach the error itself."""
     job = json.loads(Path(job_file).read_text())
     train = _trainer(job["stage"])
-    rank = current_rank()
-    if rank.is_main:
-        with job_logging(job["log"], append=True):
-            train(**job["kwargs"])
-        return
-    try:
+    level = logging.INFO if current_rank().is_main else logging.ERROR
+    with job_logging(job["log"], level=level, append=True):
         train(**job["kwargs"])
-    except BaseException:
-        _record_failure(job["log"], rank.rank)
-        raise
 
 
 if __name__ == "__main__":
