@@ -39,8 +39,9 @@ simulation:
   # solver: newton        # or cg
   # solver_tolerance: 1.0e-8   # YAML reads 1e-8 without the ".0" as a string
   # The friction cones (default: the models' elliptic, which every shipped policy used).
-  # Pyramidal cones made Go1's CPU evaluation cells about 1.4x faster, but cost the shipped
-  # teachers 5-12 points of ID C1 (docs/benchmarks.md, "What pyramidal friction cones do").
+  # Pyramidal cones made Go1's CPU evaluation cells about 1.4x faster and its GPU training
+  # physics 1.82x (H100, 4,096 worlds), but cost the shipped teachers 5-12 points of ID C1
+  # (docs/benchmarks.md, "What pyramidal friction cones do", "Pyramidal cones on the GPU").
   # cone: elliptic        # or pyramidal
   # Which friction the object's contacts take. "own" (used since 2026-12-23): the object's
   # colliders have contact priority, so every contact of the object takes its own sampled
