@@ -269,8 +269,13 @@ pushing:
     # after 750 (iteration 1992) 92.8% / 83.0% (twenty-ninth step), and after 1,157
     # (iteration 2399) 98.4% / 88.4% (thirtieth step); shipped with its student, both
     # trained under `--set pushing.train.min_noise_std=0.15`.
-    # Left unset here: Go1's and ANYmal-C's policies trained without it, and it holds for all robots.
-    # min_noise_std: 0.15
+    # Set here since 2026-12-25 for every robot: Go1's paper-scale teacher (4,096 worlds, one
+    # H100) stalled with its noise collapsed to [0.008, 0.015, 0.10] at ID C1 41.8% / 46.6%
+    # by 30 minutes and stayed level to iteration 663; resumed under 0.15 (1,024 worlds, the
+    # CPU) it reached 72.6% / 77.2% after 141 iterations (docs/training_log.md, thirty-second
+    # and thirty-third steps). Go1's and ANYmal-C's shipped policies trained without it (their
+    # noise reset instead); a from-scratch run under it is not measured yet.
+    min_noise_std: 0.15
     learning_rate: 1.0e-3
     entropy_coef: 0.005
     num_learning_epochs: 5

@@ -220,13 +220,17 @@ def test_latent_mode_selects_which_encoder_drives_the_action() -> None:
         actor.latent_mode = "expert"
 
 
-@pytest.mark.parametrize(("floor", "expected"), [(None, 0.01), (0.2, 0.2)])
-def test_min_noise_std_floors_the_action_noise(floor: float | None, expected: float) -> None:
+@pytest.mark.parametrize(("floor", "expected"), [("config", 0.15), (0.2, 0.2), (None, 0.01)])
+def test_min_noise_std_floors_the_action_noise(floor: float | str | None, expected: float) -> None:
     """config.yaml's pushing section as the workflow builds it: under pushing.train.min_noise_std
-    a std parameter that PPO has shrunk below the floor still samples with the floor's noise."""
-    overrides = [] if floor is None else [f"pushing.train.min_noise_std={floor}"]
-    actor_cfg = dict(roa_runner_config(apply_overrides(load_config(REPO / "config.yaml"), overrides)["pushing"],
-                                       student_only=False)["actor"])
+    (config.yaml's 0.15, or another) a std parameter that PPO has shrunk below the floor still
+    samples with the floor's noise; without the key it samples with its own."""
+    config = load_config(REPO / "config.yaml")
+    if floor is None:
+        del config["pushing"]["train"]["min_noise_std"]
+    elif floor != "config":
+        config = apply_overrides(config, [f"pushing.train.min_noise_std={floor}"])
+    actor_cfg = dict(roa_runner_config(config["pushing"], student_only=False)["actor"])
     del actor_cfg["class_name"]
     obs = ToyEnv().get_observations()
     actor = ROAActor(obs, {"actor": ["policy", "privileged"]}, "actor", ACTION_DIM, **actor_cfg)
