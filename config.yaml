@@ -275,7 +275,7 @@ pushing:
     # CPU) it reached 72.6% / 77.2% after 141 iterations (docs/training_log.md, thirty-second
     # and thirty-third steps). Go1's and ANYmal-C's shipped policies trained without it (their
     # noise reset instead). From scratch under it at paper scale (one H100), Go1's teacher
-    # reached ID C1 67.8% / 69.4% at iteration 375, 18.9 minutes of training, still rising
+    # reached ID C1 82.0% / 78.6% at iteration 416, 21.1 minutes of training, still rising
     # (docs/training_log.md, thirty-fourth step).
     min_noise_std: 0.15
     learning_rate: 1.0e-3
