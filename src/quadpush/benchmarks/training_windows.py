@@ -48,6 +48,14 @@ def load_run(path: str | Path) -> Run:
     return {c: {int(r["iteration"]): float(r[c]) for r in rows if r[c] != ""} for c in columns}
 
 
+def report_missing(paths: Sequence[str]) -> bool:
+    """Whether any run's metrics.csv or folder is missing; names those on stderr."""
+    missing = [path for path in paths if not Path(path).exists()]
+    if missing:
+        print(f"no such metrics.csv or training folder: {', '.join(missing)}", file=sys.stderr)
+    return bool(missing)
+
+
 def window_means(runs: Sequence[Run], column: str, first: int, last: int) -> tuple[list[int], list[float]]:
     """The iterations in [first, last] that every run logged `column` at, and each run's mean over them."""
     shared = sorted(set.intersection(*(set(run.get(column, {})) for run in runs)) & set(range(first, last + 1)))
@@ -108,9 +116,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                         help=f"repeatable; default: those of {', '.join(DEFAULT_COLUMNS)} logged")
     parser.add_argument("--takeoff", type=parse_takeoff, metavar="ITERATION:METRES")
     args = parser.parse_args(argv)
-    missing = [path for path in args.runs if not Path(path).exists()]
-    if missing:
-        print(f"no such metrics.csv or training folder: {', '.join(missing)}", file=sys.stderr)
+    if report_missing(args.runs):
         return 3
     runs = [load_run(path) for path in args.runs]
     columns = args.columns or [c for c in DEFAULT_COLUMNS if any(c in run for run in runs)]
