@@ -49,9 +49,9 @@ simulation:
   # the object's gives in IsaacLab). "max" is MuJoCo's rule, the larger coefficient of the
   # two geoms: the floor's 1.0 then governs the object's sliding whatever its friction, and
   # a push at a Go1's trunk height tips half of its ID cylinders before sliding them
-  # (python -m quadpush.benchmarks.tip_or_slide). Go1's and ANYmal-C's shipped pushing
-  # policies trained under "max"; Spot's teacher's last 461 iterations and its student
-  # under "own" (docs/modelling.md, "Simulation").
+  # (python -m quadpush.benchmarks.tip_or_slide). ANYmal-C's shipped pushing policies
+  # trained under "max"; Go1's (since 2026-12-25), Spot's teacher's last 1,618 iterations
+  # and Spot's student under "own" (docs/modelling.md, "Simulation").
   object_friction: own
 
 # Objects: procedural families, suites and their variant tables.
@@ -273,10 +273,11 @@ pushing:
     # H100) stalled with its noise collapsed to [0.008, 0.015, 0.10] at ID C1 41.8% / 46.6%
     # by 30 minutes and stayed level to iteration 663; resumed under 0.15 (1,024 worlds, the
     # CPU) it reached 72.6% / 77.2% after 141 iterations (docs/training_log.md, thirty-second
-    # and thirty-third steps). Go1's and ANYmal-C's shipped policies trained without it (their
-    # noise reset instead). From scratch under it at paper scale (one H100), Go1's teacher
-    # reached ID C1 82.0% / 78.6% at iteration 416, 21.1 minutes of training, still rising
-    # (docs/training_log.md, thirty-fourth step).
+    # and thirty-third steps). ANYmal-C's shipped policies trained without it (its noise reset
+    # instead). From scratch under it at paper scale (one H100), Go1's teacher
+    # reached ID C1 82.0% / 78.6% at iteration 416, 21.1 minutes of training, and 99.6% /
+    # 97.6% (C2 99.4% / 96.8%) at iteration 591, 29.8 minutes: shipped with its student
+    # (docs/training_log.md, thirty-fourth and thirty-fifth steps).
     min_noise_std: 0.15
     learning_rate: 1.0e-3
     entropy_coef: 0.005
