@@ -4,7 +4,8 @@
     python -m quadpush.benchmarks.training_time DIR/metrics.csv --last 591 --compiled-at 0
 
 The first iteration on a machine without Warp's kernel cache also compiles the kernels
-(about 4.5 minutes on an H100, README "Training on a GPU"); a cached or CPU run does not.
+(278.5 s for Go1's paper-scale teacher on an H100; README, "Training on a GPU, a cluster,
+several GPUs"); a run on a filled kernel cache, or on the CPU, does not.
 The time "without the compile" counts each `--compiled-at` iteration (default: the run's
 first) at the run's median iteration time instead, which is how docs/training_log.md
 reports the 30-minute target. Excluded: environment setup and checkpoint writes, which
