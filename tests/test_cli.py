@@ -36,6 +36,36 @@ def test_train_policy_teacher_then_student(tmp_path):
     assert "trained 2 iterations" in (tmp_path / "teacher/train-policy.log").read_text()
 
 
+def _weights(policy_file) -> dict:
+    import torch
+
+    return torch.jit.load(str(policy_file)).state_dict()
+
+
+def _same(a: dict, b: dict) -> bool:
+    import torch
+
+    return a.keys() == b.keys() and all(torch.equal(a[k], b[k]) for k in a)
+
+
+def test_export_policy_writes_the_named_checkpoints_policy(tmp_path):
+    common = ["--config", str(REPO / "config.yaml"), *_sets(TINY)]
+    teacher = tmp_path / "teacher"
+    main([*common, "train-policy", "go1", "teacher", "--walker", str(WALKER), "--out", str(teacher)])
+    main([*common, "train-policy", "go1", "student", "--walker", str(WALKER), "--teacher-checkpoint",
+          str(teacher / "checkpoint.pt"), "--out", str(tmp_path / "student")])
+    exported = {}
+    for policy, checkpoint in (("teacher", teacher / "train/model_0.pt"), ("teacher", teacher / "checkpoint.pt"),
+                               ("student", tmp_path / "student/checkpoint.pt")):
+        out = tmp_path / f"export_{policy}_{checkpoint.stem}"
+        main([*common, "export-policy", "go1", policy, "--walker", str(WALKER), "--checkpoint", str(checkpoint),
+              "--out", str(out)])
+        exported[policy, checkpoint.stem] = _weights(out / "policy.pt")
+    assert _same(exported["teacher", "checkpoint"], _weights(teacher / "policy.pt"))
+    assert _same(exported["student", "checkpoint"], _weights(tmp_path / "student/policy.pt"))
+    assert not _same(exported["teacher", "model_0"], exported["teacher", "checkpoint"])
+
+
 def test_rerunning_a_command_keeps_the_earlier_runs_log(tmp_path):
     """Resuming is rerunning the command, so the job log of every run must survive."""
     teacher = ["--config", str(REPO / "config.yaml"), *_sets(TINY), "train-policy", "go1", "teacher",
@@ -92,6 +122,7 @@ def test_common_options_go_before_or_after_the_command_and_sets_add_up():
      "cuboid.ood_physics.mass"),
     (["walker-report", "go1", "--policy", "EMPTY"], "not a TorchScript policy"),
     (["train-policy", "go1", "student", "--walker", str(WALKER), "--teacher-checkpoint", "MISSING"], "no such file"),
+    (["export-policy", "go1", "teacher", "--walker", str(WALKER), "--checkpoint", "EMPTY"], "corrupt or unreadable"),
 ])
 def test_bad_input_stops_with_a_line_naming_it_before_anything_is_written(tmp_path, capsys, argv, named):
     (tmp_path / "empty.pt").write_bytes(b"")

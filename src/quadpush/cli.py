@@ -6,6 +6,8 @@
     quadpush train-policy go1 teacher --walker results/walkers/go1/policy.pt --out results/pushing/go1/teacher
     quadpush train-policy go1 student --walker results/walkers/go1/policy.pt \\
         --teacher-checkpoint results/pushing/go1/teacher/checkpoint.pt --out results/pushing/go1/student
+    quadpush export-policy go1 teacher --walker results/walkers/go1/policy.pt \
+        --checkpoint results/pushing/go1/teacher/train/model_250.pt --out results/pushing/go1/teacher_250
 
 `--set key=value` overrides any config key (YAML value syntax); the result is validated
 like config.yaml itself. `--config`, `--set`, `--threads` and `--max-minutes` go before
@@ -72,6 +74,18 @@ def _torchscript_file(value: str) -> Path:
     return path
 
 
+def _checkpoint_file(value: str) -> Path:
+    """argparse type: a file that loads as an rsl-rl checkpoint."""
+    from quadpush.training.checkpoints import CheckpointError, read_checkpoint
+
+    path = _existing_file(value)
+    try:
+        read_checkpoint(path)
+    except CheckpointError as exc:
+        raise argparse.ArgumentTypeError(str(exc).splitlines()[0]) from None
+    return path
+
+
 def _common_options(parser: argparse.ArgumentParser, after_command: bool) -> None:
     """The options of every command. After the command's name they default to nothing, so
     that they override only what they name; their --set items add to those given before."""
@@ -100,11 +114,18 @@ def _parser() -> argparse.ArgumentParser:
     policy.add_argument("--walker", required=True, type=_torchscript_file, help="the frozen walker's policy.pt")
     policy.add_argument("--teacher-checkpoint", type=_existing_file, help="the teacher's checkpoint.pt (student only)")
     policy.add_argument("--out", required=True, type=Path)
+    export = sub.add_parser("export-policy", help="write one checkpoint of a teacher or student run as its policy.pt")
+    export.add_argument("robot", choices=sorted(ROBOTS))
+    export.add_argument("policy", choices=["teacher", "student"])
+    export.add_argument("--walker", required=True, type=_torchscript_file, help="the walker the run trained on")
+    export.add_argument("--checkpoint", required=True, type=_checkpoint_file,
+                        help="a run's train/model_<iteration>.pt or checkpoint.pt")
+    export.add_argument("--out", required=True, type=Path, help="folder for policy.pt")
     report = sub.add_parser("walker-report", help="tracking report of a trained walker")
     report.add_argument("robot", choices=sorted(ROBOTS))
     report.add_argument("--policy", required=True, type=_torchscript_file)
     report.add_argument("--out", required=True, type=Path)
-    for command in (walker, policy, report):
+    for command in (walker, policy, export, report):
         _common_options(command, after_command=True)
     verify = sub.add_parser("verify", help="check a reviewer archive and recompute Table III from it")
     verify.add_argument("archive", type=Path)
@@ -134,7 +155,7 @@ def main(argv: list[str] | None = None) -> None:
 
 
 def _run(args: argparse.Namespace, config: dict, sim: dict, budget_s: float | None) -> None:
-    """The training and report commands."""
+    """The training, export and report commands."""
     if args.command == "train-walker":
         from quadpush.training.walker import train_walker
 
@@ -145,6 +166,11 @@ def _run(args: argparse.Namespace, config: dict, sim: dict, budget_s: float | No
 
         train_policy(args.robot, args.policy, args.walker, rule_params.pushing_params(config, args.robot), args.out,
                      teacher_checkpoint=args.teacher_checkpoint, threads=args.threads, time_budget_s=budget_s)
+    elif args.command == "export-policy":
+        from quadpush.training.pushing import export_checkpoint
+
+        export_checkpoint(args.robot, args.policy, args.walker, rule_params.pushing_params(config, args.robot),
+                          args.checkpoint, args.out / "policy.pt")
     else:
         from quadpush.evaluation.walker_report import tracking_report, write_report
 

@@ -7,6 +7,7 @@ import logging
 from pathlib import Path
 
 import torch
+from rsl_rl.runners import OnPolicyRunner
 
 from quadpush.envs.pushing import EpisodePool, PushingEnv
 from quadpush.objects.families import PRIMITIVE_FAMILIES, robot_scales
@@ -15,14 +16,19 @@ from quadpush.robots.registry import get_robot
 from quadpush.scene import build_scene, physics_options
 from quadpush.sim.factory import make_backend
 from quadpush.sim.object_params import batch_from_variants
+from quadpush.training.checkpoints import read_checkpoint
 from quadpush.training.distributed import current_rank
 from quadpush.training.ppo_config import runner_config
 from quadpush.training.roa import export_student, export_teacher
 from quadpush.training.reward_record import guard_reward, reward_of
 from quadpush.training.session import finish, run_training, torch_threads
+from quadpush.training.torchscript_files import drop_debug_records
 
 log = logging.getLogger(__name__)
 OBS_GROUPS = {"actor": ["policy", "privileged"], "critic": ["policy", "privileged"]}
+EXPORTS = {"teacher": export_teacher, "student": export_student}
+# Worlds of the environment export_checkpoint builds: the networks do not depend on the count.
+EXPORT_WORLDS = 2
 
 
 def training_pool(objects_cfg: dict, robot: str, size: int, seed: int) -> list:
@@ -94,5 +100,22 @@ def train_policy(robot: str, policy: str, walker_path: str | Path, cfg: dict, ou
                           prepare_log_dir=lambda: guard_reward(log_dir, reward_of(pushing), restart_on_reward_change))
     if iterations == 0 and not any(log_dir.glob("model_*.pt")):
         runner.save(str(log_dir / "model_0.pt"))  # the student is the teacher run's own student encoder
-    export = export_teacher if policy == "teacher" else export_student
-    finish(runner, log_dir, out_dir / "policy.pt", out_dir / "checkpoint.pt", out_dir / "metrics.csv", export=export)
+    finish(runner, log_dir, out_dir / "policy.pt", out_dir / "checkpoint.pt", out_dir / "metrics.csv",
+           export=EXPORTS[policy])
+
+
+def export_checkpoint(robot: str, policy: str, walker_path: str | Path, cfg: dict, checkpoint: str | Path,
+                      policy_out: str | Path) -> None:
+    """Write the deterministic policy of one checkpoint of a teacher or student run (any
+    `train/model_<it>.pt`, or its checkpoint.pt) as train_policy writes a run's last, e.g. to
+    score a run's earlier iterations on the ID suite. The environment, on the CPU and on
+    EXPORT_WORLDS worlds, only gives the runner its observation shapes."""
+    read_checkpoint(checkpoint)
+    sim = {**cfg["simulation"], "backend": "mujoco", "device": "cpu"}
+    env = pushing_env(robot, walker_path, {**cfg, "simulation": sim}, EXPORT_WORLDS, threads=1, device="cpu")
+    runner = OnPolicyRunner(env, roa_runner_config(cfg["pushing"], student_only=policy == "student"), device="cpu")
+    runner.load(str(checkpoint), map_location="cpu")
+    EXPORTS[policy](runner.alg.get_policy(), policy_out)
+    drop_debug_records(policy_out)
+    log.info("exported %s %s of %s (iteration %d) to %s", robot, policy, checkpoint,
+             runner.current_learning_iteration, policy_out)
