@@ -6,14 +6,14 @@
     quadpush train-policy go1 teacher --walker results/walkers/go1/policy.pt --out results/pushing/go1/teacher
     quadpush train-policy go1 student --walker results/walkers/go1/policy.pt \\
         --teacher-checkpoint results/pushing/go1/teacher/checkpoint.pt --out results/pushing/go1/student
-    quadpush export-policy go1 teacher --walker results/walkers/go1/policy.pt \
+    quadpush export-policy go1 teacher --walker results/walkers/go1/policy.pt \\
         --checkpoint results/pushing/go1/teacher/train/model_250.pt --out results/pushing/go1/teacher_250
 
 `--set key=value` overrides any config key (YAML value syntax); the result is validated
 like config.yaml itself. `--config`, `--set`, `--threads` and `--max-minutes` go before
 or after the command's name. Bad input (an unknown robot, a config error, a policy file
-that is missing or not TorchScript) stops with one line naming it, before anything is
-written. `--max-minutes` stops training, checkpointed and exported, before
+that is missing or not TorchScript, a checkpoint that does not load) stops with one line
+naming it, before anything is written. `--max-minutes` stops training, checkpointed and exported, before
 the next chunk of `save_interval` iterations would end past it; the same command resumes.
 """
 
