@@ -21,8 +21,7 @@ from quadpush.training.distributed import current_rank
 from quadpush.training.ppo_config import runner_config
 from quadpush.training.roa import export_student, export_teacher
 from quadpush.training.reward_record import guard_reward, reward_of
-from quadpush.training.session import finish, run_training, torch_threads
-from quadpush.training.torchscript_files import drop_debug_records
+from quadpush.training.session import finish, run_training, torch_threads, write_policy
 
 log = logging.getLogger(__name__)
 OBS_GROUPS = {"actor": ["policy", "privileged"], "critic": ["policy", "privileged"]}
@@ -115,7 +114,6 @@ def export_checkpoint(robot: str, policy: str, walker_path: str | Path, cfg: dic
     env = pushing_env(robot, walker_path, {**cfg, "simulation": sim}, EXPORT_WORLDS, threads=1, device="cpu")
     runner = OnPolicyRunner(env, roa_runner_config(cfg["pushing"], student_only=policy == "student"), device="cpu")
     runner.load(str(checkpoint), map_location="cpu")
-    EXPORTS[policy](runner.alg.get_policy(), policy_out)
-    drop_debug_records(policy_out)
+    write_policy(runner, policy_out, EXPORTS[policy])
     log.info("exported %s %s of %s (iteration %d) to %s", robot, policy, checkpoint,
              runner.current_learning_iteration, policy_out)

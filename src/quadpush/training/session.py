@@ -102,24 +102,30 @@ def _out_of_time(elapsed: float, next_chunk_s: float, budget_s: float | None) ->
 
 def finish(runner: OnPolicyRunner, log_dir: str | Path, policy_out: str | Path, checkpoint_out: str | Path,
            metrics_out: str | Path, export: Callable[[torch.nn.Module, Path], None] | None = None) -> None:
-    """Export the deterministic policy (TorchScript, normalizer inside; `export(actor, path)`
-    when given, else rsl-rl's own export) without the source paths of this machine, copy
+    """Export the deterministic policy (write_policy: TorchScript, normalizer inside), copy
     the final checkpoint and write the per-iteration metrics CSV. Only the main process
     of a distributed run writes."""
     if not current_rank().is_main:
         return
-    policy_out = Path(policy_out)
-    if export is None:
-        runner.export_policy_to_jit(str(policy_out.parent), policy_out.name)
-    else:
-        export(runner.alg.get_policy(), policy_out)
-    drop_debug_records(policy_out)
+    write_policy(runner, policy_out, export)
     newest = latest_readable(log_dir)
     if newest is None:
         raise RuntimeError(f"no checkpoint in {log_dir} after training")
     shutil.copyfile(newest, checkpoint_out)
     rows = write_metrics_csv(log_dir, metrics_out)
     log.info("exported %s, %s, %d metric rows", policy_out, checkpoint_out, rows)
+
+
+def write_policy(runner: OnPolicyRunner, policy_out: str | Path,
+                 export: Callable[[torch.nn.Module, Path], None] | None = None) -> None:
+    """The runner's deterministic policy as TorchScript at `policy_out` (`export(actor, path)`
+    when given, else rsl-rl's own export), without the source paths of this machine."""
+    policy_out = Path(policy_out)
+    if export is None:
+        runner.export_policy_to_jit(str(policy_out.parent), policy_out.name)
+    else:
+        export(runner.alg.get_policy(), policy_out)
+    drop_debug_records(policy_out)
 
 
 def threaded_updates(runner: OnPolicyRunner, threads: int) -> None:
