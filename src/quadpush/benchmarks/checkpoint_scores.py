@@ -35,9 +35,9 @@ from quadpush.config import load_config
 from quadpush.evaluation.pushing_eval import cell_env, rollout_rows
 from quadpush.objects.families import PRIMITIVE_FAMILIES
 from quadpush.objects.variants import sample_variant_table
-from quadpush.paper.scoring import criteria_from_config, succeeded
+from quadpush.paper.scoring import criteria_from_config, successes
 from quadpush.paper.table3 import PAPER
-from quadpush.training.checkpoints import PATTERN, checkpoints
+from quadpush.training.checkpoints import checkpoints_by_iteration
 from quadpush.training.pushing import export_checkpoint
 
 
@@ -58,7 +58,7 @@ class CheckpointScore:
 def selected_checkpoints(log_dir: str | Path, every: int) -> list[tuple[int, Path]]:
     """(iteration, path) of the checkpoints whose iteration is a multiple of `every`, and
     the newest, oldest first."""
-    found = [(int(match.group(1)), path) for path in checkpoints(log_dir) if (match := PATTERN.search(path.name))]
+    found = checkpoints_by_iteration(log_dir)
     return sorted((it, path) for n, (it, path) in enumerate(found) if n == 0 or it % every == 0)
 
 
@@ -73,7 +73,7 @@ def id_success(config: dict, robot: str, policy: str, policy_path: str | Path, w
         env, act = cell_env(robot, table, {}, walker, policy, policy_path, cfg, threads)
         records, _, _ = rollout_rows(env, act)
         for criterion in criteria:
-            rates[family, criterion.name] = 100.0 * sum(succeeded(r, criterion) for r in records) / len(records)
+            rates[family, criterion.name] = 100.0 * successes(records, criterion) / len(records)
     return rates
 
 

@@ -33,13 +33,13 @@ from quadpush.cli import apply_overrides
 from quadpush.config import load_config
 from quadpush.evaluation.pushing_eval import load_policy, rollout_rows, shipped_walker, walker_env, write_records
 from quadpush.objects.variants import sample_variant_table
-from quadpush.paper.scoring import Criterion, criteria_from_config, succeeded
+from quadpush.paper.scoring import Criterion, criteria_from_config, successes
 from quadpush.training.session import torch_threads
 
 
 def success_summary(records: Sequence[Mapping], criteria: Sequence[Criterion]) -> str:
     """'C1 267/500 (53.4%), C2 ...': the cell's successes as Table III counts them."""
-    counts = [(c.name, sum(succeeded(r, c) for r in records)) for c in criteria]
+    counts = [(c.name, successes(records, c)) for c in criteria]
     return ", ".join(f"{name} {n}/{len(records)} ({100 * n / len(records):.1f}%)" for name, n in counts)
 
 

@@ -44,6 +44,11 @@ def succeeded(record: Mapping, criterion: Criterion) -> bool:
             and record["final_yaw_error"] < criterion.yaw)
 
 
+def successes(records: Sequence[Mapping], criterion: Criterion) -> int:
+    """How many of `records` succeeded under `criterion`."""
+    return sum(succeeded(r, criterion) for r in records)
+
+
 def time_to_success(trace: np.ndarray, dt: float, criterion: Criterion) -> float:
     """Seconds until the object entered the tolerance for good; NaN if it never did."""
     steps = trace[~np.isnan(trace[:, 0])]

@@ -16,10 +16,15 @@ class CheckpointError(RuntimeError):
     """A checkpoint file exists but cannot be read."""
 
 
+def checkpoints_by_iteration(log_dir: str | Path) -> list[tuple[int, Path]]:
+    """(iteration, path) of the checkpoints in `log_dir`, newest iteration first."""
+    found = [(int(m.group(1)), p) for p in Path(log_dir).glob("model_*.pt") if (m := PATTERN.search(p.name))]
+    return sorted(found, reverse=True)
+
+
 def checkpoints(log_dir: str | Path) -> list[Path]:
     """Checkpoints in `log_dir`, newest iteration first."""
-    found = [(int(m.group(1)), p) for p in Path(log_dir).glob("model_*.pt") if (m := PATTERN.search(p.name))]
-    return [p for _, p in sorted(found, reverse=True)]
+    return [p for _, p in checkpoints_by_iteration(log_dir)]
 
 
 def read_checkpoint(path: str | Path) -> dict:
