@@ -28,7 +28,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from quadpush import rule_params
-from quadpush.benchmarks.training_time import COLLECTION, UPDATE, training_time
+from quadpush.benchmarks.training_time import training_time
 from quadpush.benchmarks.training_windows import Run, load_run, report_missing
 from quadpush.cli import apply_overrides
 from quadpush.config import load_config
@@ -93,9 +93,12 @@ def minutes_up_to(metrics: Run, iteration: int, compiled_at: Sequence[int] | Non
 
 
 def first_timed_iteration(metrics: Run) -> int | None:
-    """The first iteration whose collection and update times `metrics` logs: the minutes
-    up to a checkpoint are a whole run's only when it is 0."""
-    return min(set(metrics.get(COLLECTION, {})) & set(metrics.get(UPDATE, {})), default=None)
+    """The first iteration `training_time` counts (None if none): the minutes up to a
+    checkpoint are a whole run's only when it is 0."""
+    try:
+        return training_time(metrics).first
+    except ValueError:
+        return None
 
 
 def _positive(text: str) -> int:
@@ -138,7 +141,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     config = apply_overrides(load_config(args.config), args.set)
     metrics = load_run(args.metrics) if args.metrics else None
     if metrics is not None and (first := first_timed_iteration(metrics)) != 0:
-        print(f"{args.metrics} times the iterations from {first}, not from 0: give the whole run's metrics "
+        timed = "no iteration" if first is None else f"the iterations from {first}"
+        print(f"{args.metrics} times {timed}, not from 0: give the whole run's metrics "
               "(a resumed run's rows appended to the earlier parts')", file=sys.stderr)
         return 1
     print("| iteration | minutes of training | " + " | ".join(f"{f} C1 / C2" for f in PRIMITIVE_FAMILIES)
